@@ -87,6 +87,7 @@ class Server:
         self.proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                                      stderr=subprocess.STDOUT, text=True, start_new_session=True)
         self.timings: list[tuple[float, dict]] = []
+        self.gc_log: list[tuple[float, dict]] = []
         self.log: list[str] = []
         self._lock = threading.Lock()
         threading.Thread(target=self._read, daemon=True).start()
@@ -94,9 +95,19 @@ class Server:
     def _read(self):
         for line in self.proc.stdout:
             m = TIMING_RE.search(line)
+            try:  # lines printed by two server threads at once can interleave: skip those
+                rec = json.loads(m.group(1)) if m else None
+            except ValueError:
+                rec = None
             with self._lock:
-                if m:
-                    self.timings.append((time.perf_counter(), json.loads(m.group(1))))
+                if rec is not None:
+                    self.timings.append((time.perf_counter(), rec))
+                elif "RAILNOISE_GC " in line:  # railnoise_app.serving's pause log
+                    try:
+                        self.gc_log.append((time.perf_counter(),
+                                            json.loads(line.split("RAILNOISE_GC ", 1)[1])))
+                    except ValueError:
+                        pass
                 else:
                     self.log.append(line.rstrip())
 

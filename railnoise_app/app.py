@@ -10,6 +10,7 @@ from __future__ import annotations
 import panel as pn
 
 from railnoise_app.dashboard import Dashboard
+from railnoise_app.serving import configure_gc
 
 __all__ = ["Dashboard", "create_app"]
 
@@ -43,4 +44,5 @@ def create_app(template: bool | None = None, sync_url: bool | None = None):
 
 
 if pn.state.served or __name__ == "__main__":
+    configure_gc()  # once per process: see railnoise_app/serving.py
     create_app().servable(title="railnoise")

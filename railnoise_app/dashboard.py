@@ -207,6 +207,7 @@ class Dashboard(pn.viewable.Viewer):
                     pn.state._views.pop(ref, None)
         self._layout = None
         self._views_tabs = None
+        self._tab_holders = self._tab_builders = ()
         LIVE_DASHBOARDS.discard(self)
 
     def model_views(self) -> tuple:
@@ -645,8 +646,8 @@ class Dashboard(pn.viewable.Viewer):
         return pn.pane.Alert(md, alert_type="warning", visible=pn.bind(lambda s: bool(s), md))
 
     def _receptance_tab(self):
-        p = self.receptance_view.plots()
-        pane = lambda o: pn.pane.HoloViews(o, sizing_mode="stretch_width", min_height=320)  # noqa: E731
+        p = self.receptance_view.figures()
+        pane = lambda o: pn.pane.Bokeh(o.figure, sizing_mode="stretch_width", min_height=320)  # noqa: E731
         return pn.Column(self._alerts(self.receptance_view),
                          pane(p["map"]),
                          pn.Row(pane(p["fig1"]), pane(p["fig2"]), sizing_mode="stretch_width"),
@@ -690,20 +691,9 @@ class Dashboard(pn.viewable.Viewer):
             return "**Warnings:** " + " · ".join(w) if w else ""
         md = pn.bind(warn_text, nv.param.revision)
         warnings = pn.pane.Alert(md, alert_type="warning", visible=pn.bind(bool, md))
-        # (no shared_axes=False: it stops HoloViews from updating framewise ranges; the two
-        # plots' band axes are the same and may be linked)
-        common = dict(logx=True, framewise=True, responsive=True, min_height=300,
-                      tools=["hover"], show_grid=True)
-        power = hv.DynamicMap(nv.power_element).opts(
-            hv.opts.Curve(**common), hv.opts.Overlay(
-                legend_position="bottom_right", framewise=True,
-                title="One-third-octave sound power by component (A-weighted totals above)"))
-        rough = hv.DynamicMap(nv.roughness_element).opts(
-            hv.opts.Curve(**common), hv.opts.Overlay(
-                legend_position="bottom_left", framewise=True,
-                title="Equivalent roughness vs input roughness"))
-        pane = lambda o: pn.pane.HoloViews(o, sizing_mode="stretch_width", min_height=300)  # noqa: E731
-        return pn.Column(self._alerts(nv), warnings, row, pane(power), pane(rough),
+        p = nv.figures()
+        pane = lambda o: pn.pane.Bokeh(o.figure, sizing_mode="stretch_width", min_height=300)  # noqa: E731
+        return pn.Column(self._alerts(nv), warnings, row, pane(p["power"]), pane(p["roughness"]),
                          sizing_mode="stretch_width")
 
     def _study_tab(self):
@@ -733,8 +723,8 @@ class Dashboard(pn.viewable.Viewer):
                          error, pane, sizing_mode="stretch_width")
 
     def _interaction_tab(self):
-        p = self.interaction_view.plots()
-        pane = lambda o: pn.pane.HoloViews(o, sizing_mode="stretch_width", min_height=280)  # noqa: E731
+        p = self.interaction_view.figures()
+        pane = lambda o: pn.pane.Bokeh(o.figure, sizing_mode="stretch_width", min_height=280)  # noqa: E731
         return pn.Column(self._alerts(self.interaction_view), self._warnings_pane(),
                          pane(p["force"]), pane(p["displacement"]), pane(p["spectrum"]),
                          sizing_mode="stretch_width")
@@ -747,11 +737,14 @@ class Dashboard(pn.viewable.Viewer):
                                ("Noise", self._noise_controls()),
                                ("Files", self._files_controls()), width=340,
                                dynamic=True)  # only the shown controls are in the document
-            views = pn.Tabs((VIEW_TABS[0], self._receptance_tab()),
-                            (VIEW_TABS[1], self._interaction_tab()),
-                            (VIEW_TABS[2], self._noise_tab()),
-                            (VIEW_TABS[3], self._study_tab()),
-                            sizing_mode="stretch_width", dynamic=True)
+            # each view tab's content (figures, panes) is built the first time it is shown:
+            # a new session builds only what it shows (less server time per page load, fewer
+            # long-lived objects per session for the garbage collector)
+            self._tab_builders = (self._receptance_tab, self._interaction_tab, self._noise_tab,
+                                  self._study_tab)
+            self._tab_holders = [pn.Column(sizing_mode="stretch_width") for _ in VIEW_TABS]
+            views = pn.Tabs(*zip(VIEW_TABS, self._tab_holders), sizing_mode="stretch_width",
+                            dynamic=True)
             self._views_tabs = views
             views.param.watch(self._on_tab, "active")
             self._on_tab()
@@ -766,6 +759,9 @@ class Dashboard(pn.viewable.Viewer):
         if self._views_tabs is None:
             return
         active = self._views_tabs.active
+        holder = self._tab_holders[active]
+        if not holder.objects:
+            holder.objects = [self._tab_builders[active]()]
         for i, view in enumerate(self.model_views()):
             view.active = active == i
 

@@ -21,10 +21,10 @@ def dash():
     return Dashboard()
 
 
-def _sources(plot):
-    """All Bokeh ColumnDataSources of a rendered HoloViews plot."""
+def _sources(fig):
+    """All Bokeh ColumnDataSources of a (live) Bokeh figure."""
     from bokeh.models import ColumnDataSource
-    return list(plot.state.select(type=ColumnDataSource))
+    return list(fig.select(type=ColumnDataSource))
 
 
 def test_dashboard_builds_and_renders(dash):
@@ -57,16 +57,15 @@ def test_pad_stiffness_changes_receptance_data(dash):
 
 def test_pad_stiffness_updates_rendered_map_in_place():
     view = ReceptanceView()
-    dmap = view.plots()["map"]
-    plot = hv.renderer("bokeh").get_plot(dmap)
-    sources = _sources(plot)
+    fig = view.figures()["map"].figure
+    sources = _sources(fig)
     snap = [{k: np.array(v, copy=True) for k, v in s.data.items()} for s in sources]
     view.track.support.pad_stiffness = 100e6
     changed = any(not np.array_equal(np.asarray(s.data[k]), old[k])
                   for s, old in zip(sources, snap) for k in old if k in s.data
                   and np.asarray(old[k]).dtype.kind == "f")
     assert changed  # the same Bokeh sources got new data (no rebuilt figure)
-    assert _sources(plot)[0] is sources[0]
+    assert _sources(fig)[0] is sources[0]
 
 
 def test_fig2_follows_frequency_and_spacing(dash):
@@ -89,7 +88,7 @@ def test_speed_moves_sleeper_passing_line(dash):
     lines = view.passing_line_frequencies()
     assert lines[0] == pytest.approx(50.0 / d)
     np.testing.assert_allclose(lines, np.arange(1, len(lines) + 1) * 50.0 / d)
-    # active view: the change bumps the revision the DynamicMaps follow
+    # active view: the change bumps the revision the live figures follow
     view.active = True
     rev = view.revision
     dash.simulation.speed = 40.0
@@ -99,10 +98,10 @@ def test_speed_moves_sleeper_passing_line(dash):
 
 def test_rendered_passing_lines_follow_speed():
     view = InteractionView()
-    plot = hv.renderer("bokeh").get_plot(view.plots()["spectrum"])
+    fig = view.figures()["spectrum"].figure
     view.simulation.speed = 30.0
     # the n·V/d lines: one MultiLine source (xs = list of [x, x] per line)
-    xs = [[float(np.asarray(x)[0]) for x in s.data["xs"]] for s in _sources(plot) if "xs" in s.data]
+    xs = [[float(np.asarray(x)[0]) for x in s.data["xs"]] for s in _sources(fig) if "xs" in s.data]
     assert len(xs) == 1
     fp = 30.0 / view.track.sleeper_spacing
     np.testing.assert_allclose(xs[0], fp * np.arange(1, len(xs[0]) + 1), rtol=1e-5)
@@ -350,20 +349,42 @@ def test_url_sync_with_location(dash):
 
 
 def test_axes_linked_only_where_meaningful(dash):
-    """Panel links equal axis labels across panes: Fig. 1 must keep its own |α| range."""
-    from bokeh.models import Plot
+    """Fig. 1 keeps its own |α| range; the Hz axes of Fig. 1 and the decay rate are linked."""
+    from bokeh.models import DataRange1d, Plot
     root = dash.layout().get_root()
     plots = {p.title.text.split(":")[0]: p for p in root.select({"type": Plot}) if p.title}
     fig1, fig2 = plots["Fig. 1"], plots["Fig. 2"]
     rmap, decay = plots["Point receptance |α| in the bay"], plots["Track decay rate"]
     assert fig1.y_range is not fig2.y_range
     assert fig2.x_range is not rmap.y_range
-    # frequency axes of the receptance curves are linked (zoom one, all follow); the map's
-    # axis is log10(f) (an hv.Image), not linked to the Hz axes
+    # frequency axes of the receptance curves are linked (zoom one, both follow); the map's
+    # axis is log10(f), not linked to the Hz axes
     assert fig1.x_range is decay.x_range
     assert rmap.x_range is not fig1.x_range
-    # after a recompute Fig. 1's range still covers its own curves
+    # y ranges follow each figure's own visible data in the browser (after every update)
+    for fig in (fig1, fig2, decay):
+        assert isinstance(fig.y_range, DataRange1d) and fig.y_range.only_visible
+        assert fig.y_range.renderers in ("auto", [])  # its own renderers, no other figure's
     dash.track.support.pad_stiffness = 500e6
-    lo = min(min(r.data_source.data["receptance_db"]) for r in fig1.renderers
-             if "receptance_db" in getattr(getattr(r, "data_source", None), "data", {}))
-    assert fig1.y_range.start <= lo + 1e-6
+    data = [r.data_source.data["receptance_db"] for r in fig1.renderers
+            if "receptance_db" in getattr(getattr(r, "data_source", None), "data", {})]
+    assert len(data) == 4 and all(np.isfinite(d).all() for d in data)
+
+
+def test_view_tabs_are_built_when_first_shown(dash):
+    """A new session builds only the shown tab's figures (page-load time, objects per session)."""
+    from bokeh.models import Plot
+    layout = dash.layout()
+    root = layout.get_root()
+    titles = lambda: {p.title.text for p in layout.get_root().select({"type": Plot}) if p.title}  # noqa: E731
+    assert any("Fig. 1" in t for t in titles())
+    assert not any("Contact force" in t for t in titles())
+    holders = dash._tab_holders
+    assert holders[0].objects and not any(h.objects for h in holders[1:])
+    dash._views_tabs.active = 1
+    assert holders[1].objects and not holders[2].objects
+    built = holders[1].objects[0]
+    dash._views_tabs.active = 0
+    dash._views_tabs.active = 1
+    assert holders[1].objects[0] is built  # built once, then reused
+    assert root is not None

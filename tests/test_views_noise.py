@@ -172,6 +172,10 @@ def test_study_tab_runs_on_demand_only(dash):
     assert sv.speeds == [20.0, 30.0, 40.0] and sv.result is None
     dash.simulation.speed = 40.0  # slider move: no study run, still stale
     assert sv.result is None and sv.stale
+    # the tab's content is built when first shown
+    assert not [b for b in layout.select(pn.widgets.Button) if b.label == "Run speed study"]
+    dash._views_tabs.active = VIEW_TABS.index("Speed study")
+    assert sv.result is None  # shown, still not run
     button = [b for b in layout.select(pn.widgets.Button) if b.label == "Run speed study"][0]
     progress = layout.select(pn.indicators.Progress)[0]
     assert not progress.visible

@@ -28,11 +28,15 @@ TIMING_ENV = "RAILNOISE_TIMING_LOG"
 
 
 def _document_batch():
-    """``pn.io.hold(freeze=True)`` on the current session's document (no-op without one)."""
+    """``pn.io.hold()`` on the current session's document (no-op without one).
+
+    No ``freeze=True``: a freeze always ends with a walk over the whole document's model graph
+    (~40 ms here), and the live figures only change data, never the graph.
+    """
     import panel as pn  # the view layer is Panel's; the model/physics layers never import it
     if pn.state.curdoc is None:
         return contextlib.nullcontext()
-    return pn.io.hold(freeze=True)
+    return pn.io.hold()
 
 
 def dim(name: str, label: str) -> hv.Dimension:
@@ -132,8 +136,7 @@ class ModelWatcher(param.Parameterized):
         finally:
             self.last_compute_s = time.perf_counter() - t0
         self.error = ""
-        # one Bokeh document freeze for all plot updates: HoloViews freezes per plot, and each
-        # thaw walks the whole document's model graph (~40-60 ms per plot here)
+        # one held batch of document events for all figure updates (one websocket message)
         with _document_batch():
             self.revision += 1
         self.last_refresh_s = time.perf_counter() - t0

@@ -5,12 +5,15 @@ import holoviews as hv
 import numpy as np
 import param
 
+from bokeh.models import ColumnDataSource
+
 from ..models.roughness import Roughness
 from ..models.simulation import Simulation
 from ..models.track import Track
 from ..models.wheel import Wheel
 from ..pipeline import simulate
 from . import ModelWatcher, dim
+from .live import LiveFigure, add_hover, add_line, new_figure, place_legend, plot_array, vspan
 
 __all__ = ["InteractionView", "MAX_TIME_POINTS"]
 
@@ -80,10 +83,7 @@ class InteractionView(ModelWatcher):
         n = np.arange(1, N_HARMONICS + 1)
         return (n * fp)[n * fp <= SPEC_F_MAX]
 
-    # -- elements -------------------------------------------------------------------------
-    # Each plot is ONE DynamicMap over ONE callback (markers included): an overlay of several
-    # DynamicMaps following the same ``revision`` is re-rendered once per stream, i.e. twice or
-    # more per slider step.
+    # -- HoloViews elements (notebooks; the dashboard uses :meth:`figures`) -------------------
     @param.depends("revision")
     def force_element(self) -> hv.Curve:
         t, f = self._decimated("contact_force_n")
@@ -161,23 +161,67 @@ class InteractionView(ModelWatcher):
         """Force spectrum with n·V/d marked."""
         return self.spectrum_element() * self.passing_lines()
 
-    # -- DynamicMaps ----------------------------------------------------------------------
-    def plots(self) -> dict:
-        """DynamicMaps (updated in place) keyed by ``force``, ``displacement``, ``spectrum``."""
-        common = dict(framewise=True, responsive=True, min_height=260, tools=["hover"], show_grid=True)
-        start = hv.opts.VLine(color="gray", line_dash="dotted", line_width=1)
-        force = hv.DynamicMap(self.force_plot).opts(
-            hv.opts.Curve(**common), start,
-            hv.opts.Overlay(title="Contact force (dotted: start of the analysis window)"))
-        disp = hv.DynamicMap(self.displacement_plot).opts(
-            hv.opts.Curve(**common), start,
-            hv.opts.Overlay(legend_position="top_right", title="Wheel and rail displacement"))
-        # shared_axes=False: its "Frequency [Hz]" axis must not be linked to the receptance
-        # plots' (Panel links equal axis labels across panes)
-        spectrum = hv.DynamicMap(self.spectrum_plot).opts(
-            hv.opts.Curve(logx=True, xlim=(SPEC_F_MIN, SPEC_F_MAX), shared_axes=False, **common),
-            hv.opts.Path(color="firebrick", line_dash="dashed", line_width=1, alpha=0.7),
-            hv.opts.Overlay(legend_position="top_right", shared_axes=False, logx=True,
-                            xlim=(SPEC_F_MIN, SPEC_F_MAX),
-                            title="Contact force spectrum, sleeper-passing harmonics marked"))
-        return {"force": force, "displacement": disp, "spectrum": spectrum}
+    # -- live Bokeh figures (the dashboard) --------------------------------------------------
+    def figures(self) -> dict:
+        """Live figures keyed by ``force``, ``displacement``, ``spectrum`` (see :mod:`.live`)."""
+        return {"force": self._force_figure(), "displacement": self._displacement_figure(),
+                "spectrum": self._spectrum_figure()}
+
+    def _analysis_start_s(self) -> float:
+        r = self.result
+        return float(r.time_s[r.analysis_start])
+
+    def _force_figure(self) -> LiveFigure:
+        fig = new_figure("Contact force (dotted: start of the analysis window)", TIME.label,
+                         FORCE.label, height=280)
+        src = ColumnDataSource({TIME.name: [], FORCE.name: []})
+        line = add_line(fig, src, TIME.name, FORCE.name, "Contact force")
+        add_hover(fig, [line], [(TIME.label, "$x{0.0000}"), (FORCE.label, "$y{0.000}")])
+        place_legend(fig, "top_right")
+        start = vspan(fig, line_dash="dotted")
+
+        def update():
+            t, f = self._decimated("contact_force_n")
+            src.data = {TIME.name: t.astype(np.float32), FORCE.name: plot_array(f / 1e3)}
+            start.location = self._analysis_start_s()
+        return LiveFigure(self, fig, update)
+
+    def _displacement_figure(self) -> LiveFigure:
+        fig = new_figure("Wheel and rail displacement", TIME.label, DISP.label, height=280)
+        src = ColumnDataSource({TIME.name: [], "wheel_displacement": [], "rail_displacement": []})
+        lines = [add_line(fig, src, TIME.name, "wheel_displacement", "Wheel", 0),
+                 add_line(fig, src, TIME.name, "rail_displacement", "Rail", 1)]
+        add_hover(fig, lines, [(TIME.label, "@time{0.0000}"), ("Wheel [mm]", "@wheel_displacement{0.0000}"),
+                               ("Rail [mm]", "@rail_displacement{0.0000}")])
+        place_legend(fig, "top_right")
+        start = vspan(fig, line_dash="dotted")
+
+        def update():
+            t, w = self._decimated("wheel_displacement_m")
+            _, r = self._decimated("rail_displacement_m")
+            src.data = {TIME.name: t.astype(np.float32), "wheel_displacement": plot_array(w * 1e3),
+                        "rail_displacement": plot_array(r * 1e3)}
+            start.location = self._analysis_start_s()
+        return LiveFigure(self, fig, update)
+
+    def _spectrum_figure(self) -> LiveFigure:
+        fig = new_figure("Contact force spectrum, sleeper-passing harmonics marked", SFREQ.label,
+                         SPEC.label, x_log=True, x_range=(SPEC_F_MIN, SPEC_F_MAX), height=280)
+        src = ColumnDataSource({SFREQ.name: [], SPEC.name: []})
+        line = add_line(fig, src, SFREQ.name, SPEC.name, "Contact force")
+        # n·V/d: one MultiLine source of vertical segments over the spectrum's level range
+        lines_src = ColumnDataSource({"xs": [], "ys": []})
+        fig.multi_line("xs", "ys", source=lines_src, line_color="firebrick", line_dash="dashed",
+                       line_width=1, line_alpha=0.7, legend_label="Sleeper passing n·V/d")
+        add_hover(fig, [line], [(SFREQ.label, "$x{0.0}"), (SPEC.label, "$y{0.0}")])
+        place_legend(fig, "top_right")
+
+        def update():
+            f, level = self._spectrum_data()
+            src.data = {SFREQ.name: f.astype(np.float32), SPEC.name: plot_array(level)}
+            ok = level[np.isfinite(level)]
+            y0, y1 = (float(ok.min()), float(ok.max())) if ok.size else (0.0, 1.0)
+            xs = self.harmonic_frequencies().astype(np.float32)
+            lines_src.data = {"xs": [np.array([x, x], np.float32) for x in xs],
+                              "ys": [np.array([y0, y1], np.float32) for _ in xs]}
+        return LiveFigure(self, fig, update)

@@ -8,6 +8,8 @@ import holoviews as hv
 import numpy as np
 import param
 
+from bokeh.models import ColumnDataSource
+
 from ..models.radiation import Radiation
 from ..models.roughness import Roughness
 from ..models.simulation import Simulation
@@ -15,6 +17,7 @@ from ..models.track import Track
 from ..models.wheel import Wheel
 from ..pipeline import NOISE_FMAX, NOISE_FMIN, equivalent_roughness, noise_transfer_for, simulate
 from . import ModelWatcher, dim
+from .live import LiveFigure, add_hover, add_line, new_figure, place_legend, plot_array
 
 __all__ = ["NoiseView", "NoiseState"]
 
@@ -38,12 +41,6 @@ class NoiseState:
     def difference_dba(self) -> float:
         """Current total minus the moving-irregularity total, dB(A)."""
         return float(self.current.total_dba - self.irregularity.total_dba)
-
-
-def _finite(a):
-    """Plot-safe float32 copy: NaN (empty band) stays NaN for a gap, never ±inf."""
-    a = np.asarray(a, dtype=float)
-    return np.where(np.isfinite(a), a, np.nan).astype(np.float32)
 
 
 class NoiseView(ModelWatcher):
@@ -89,7 +86,7 @@ class NoiseView(ModelWatcher):
         """Band sound power of wheel, rail, sleepers and the total (log frequency axis)."""
         sp = self.result.current
         fc = np.asarray(sp.band_centre_hz, dtype=np.float32)
-        return hv.Overlay([hv.Curve((fc, _finite(getattr(sp, f"{c}_db"))), BAND, POWER, label=c.capitalize())
+        return hv.Overlay([hv.Curve((fc, plot_array(getattr(sp, f"{c}_db"))), BAND, POWER, label=c.capitalize())
                            for c in COMPONENTS])
 
     @param.depends("revision")
@@ -97,10 +94,53 @@ class NoiseView(ModelWatcher):
         """Equivalent roughness of the current run against the input roughness at this speed."""
         st = self.result
         req, inp = st.equivalent_roughness, st.input_roughness
-        return (hv.Curve((req.bands.nominal_hz.astype(np.float32), _finite(req.level_db)), BAND, ROUGH,
+        return (hv.Curve((req.bands.nominal_hz.astype(np.float32), plot_array(req.level_db)), BAND, ROUGH,
                          label="Equivalent roughness (Eq. 5)")
-                * hv.Curve((inp.bands.nominal_hz.astype(np.float32), _finite(inp.level_db)), BAND, ROUGH,
+                * hv.Curve((inp.bands.nominal_hz.astype(np.float32), plot_array(inp.level_db)), BAND, ROUGH,
                            label="Input roughness (filtered)"))
+
+    # -- live Bokeh figures (the dashboard) --------------------------------------------------
+    def figures(self) -> dict:
+        """Live figures keyed by ``power`` and ``roughness`` (see :mod:`.live`)."""
+        return {"power": self._power_figure(), "roughness": self._roughness_figure()}
+
+    def _power_figure(self) -> LiveFigure:
+        fig = new_figure("One-third-octave sound power by component (A-weighted totals above)",
+                         BAND.label, POWER.label, x_log=True)
+        sources = [ColumnDataSource({BAND.name: [], POWER.name: []}) for _ in COMPONENTS]
+        lines = [add_line(fig, src, BAND.name, POWER.name, c.capitalize(), i,
+                          line_width=3 if c == "total" else 2)
+                 for i, (src, c) in enumerate(zip(sources, COMPONENTS))]
+        add_hover(fig, lines, [("Component", "$name"), (BAND.label, "@band_centre{0}"),
+                               (POWER.label, "@sound_power{0.0}")])
+        for line, c in zip(lines, COMPONENTS):
+            line.name = c.capitalize()
+        place_legend(fig, "bottom_right")
+
+        def update():
+            sp = self.result.current
+            fc = np.asarray(sp.band_centre_hz, dtype=np.float32)
+            for src, c in zip(sources, COMPONENTS):
+                src.data = {BAND.name: fc, POWER.name: plot_array(getattr(sp, f"{c}_db"))}
+        return LiveFigure(self, fig, update)
+
+    def _roughness_figure(self) -> LiveFigure:
+        fig = new_figure("Equivalent roughness vs input roughness", BAND.label, ROUGH.label, x_log=True)
+        names = ("Equivalent roughness (Eq. 5)", "Input roughness (filtered)")
+        sources = [ColumnDataSource({BAND.name: [], ROUGH.name: []}) for _ in names]
+        lines = [add_line(fig, src, BAND.name, ROUGH.name, n, i) for i, (src, n) in enumerate(zip(sources, names))]
+        for line, n in zip(lines, names):
+            line.name = n
+        add_hover(fig, lines, [("Curve", "$name"), (BAND.label, "@band_centre{0}"),
+                               (ROUGH.label, "@roughness_level{0.0}")])
+        place_legend(fig, "bottom_left")
+
+        def update():
+            st = self.result
+            for src, levels in zip(sources, (st.equivalent_roughness, st.input_roughness)):
+                src.data = {BAND.name: levels.bands.nominal_hz.astype(np.float32),
+                            ROUGH.name: plot_array(levels.level_db)}
+        return LiveFigure(self, fig, update)
 
     def totals(self) -> dict:
         """A-weighted totals in dB(A) re 1 pW and the difference to the moving irregularity."""

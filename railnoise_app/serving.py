@@ -1,0 +1,99 @@
+"""Process-wide settings for serving many dashboard sessions from one process.
+
+Why the garbage collector: every session holds ~20 000 long-lived container objects (Bokeh
+models, Panel panes, param objects) and the imported libraries another ~200 000. CPython's
+full (generation 2) collection walks all of them while holding the GIL: with 30 sessions
+that is a 0.5-0.8 s stop of *every* session on this 2-core machine, and it came round often
+enough to set the load test's p95. :func:`configure_gc` therefore
+
+* moves everything alive after the imports into the permanent generation (``gc.freeze()``:
+  modules, classes, functions, never garbage) so no collection walks them again, and
+* raises the collection thresholds (``GC_THRESHOLDS``) so full collections are rarer; the
+  young generations still catch short-lived cycles, and reference counting frees everything
+  else at once, so memory stays bounded (the load test reports the resident memory).
+
+Per-session objects are never frozen: a closed session's objects are collected as usual (see
+``tests/load/test_sessions.py``). ``RAILNOISE_GC_TUNING=0`` in the environment turns this off
+and ``RAILNOISE_GC_THRESHOLDS=a,b,c`` overrides the thresholds (for comparisons). With ``RAILNOISE_TIMING_LOG`` set, every collection longer than 20 ms
+prints a ``RAILNOISE_GC {...}`` line to stderr (read by ``benchmarks/load_test.py``).
+
+Nothing here imports Panel; :mod:`railnoise_app.app` calls :func:`configure_gc` when served.
+"""
+from __future__ import annotations
+
+import gc
+import json
+import os
+import sys
+import time
+
+__all__ = ["configure_gc", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger"]
+
+#: ``gc.set_threshold`` values while serving: (allocations before a young collection,
+#: young collections per middle one, middle collections per full one). CPython's defaults
+#: are (700, 10, 10); a full collection additionally waits until the objects promoted since
+#: the last one exceed 25 % of the long-lived ones.
+GC_THRESHOLDS = (5_000, 10, 50)
+
+#: Environment variable: "0" disables :func:`configure_gc`.
+GC_ENV = "RAILNOISE_GC_TUNING"
+#: Pauses longer than this are logged (s).
+GC_LOG_MIN_S = 0.020
+
+_configured = False
+_gc_start = [0.0]
+
+
+def gc_pause_logger(phase: str, info: dict) -> None:
+    """``gc.callbacks`` hook: print collections longer than ``GC_LOG_MIN_S`` as one JSON line."""
+    if phase == "start":
+        _gc_start[0] = time.perf_counter()
+        return
+    dt = time.perf_counter() - _gc_start[0]
+    if dt >= GC_LOG_MIN_S:
+        print("RAILNOISE_GC " + json.dumps({"generation": info.get("generation"), "pause_ms": round(1e3 * dt, 1),
+                                            "collected": info.get("collected")}),
+              file=sys.stderr, flush=True)
+
+
+def configure_gc(freeze: bool = True) -> bool:
+    """Tune the garbage collector for serving (once per process; later calls do nothing).
+
+    Parameters
+    ----------
+    freeze : bool
+        Move the objects alive now (imports) into the permanent generation first.
+
+    Returns
+    -------
+    bool
+        True if the settings were applied by this call.
+    """
+    global _configured
+    if _configured:
+        return False
+    _configured = True
+    if os.environ.get("RAILNOISE_TIMING_LOG", "0") not in ("", "0"):
+        gc.callbacks.append(gc_pause_logger)
+    if os.environ.get(GC_ENV, "1") == "0":
+        return False
+    if freeze:
+        gc.collect()
+        gc.freeze()
+    gc.set_threshold(*_thresholds())
+    return True
+
+
+def _thresholds() -> tuple[int, ...]:
+    """``GC_THRESHOLDS``, or three integers from ``RAILNOISE_GC_THRESHOLDS`` (e.g. "700,10,10")."""
+    text = os.environ.get("RAILNOISE_GC_THRESHOLDS", "")
+    if text:
+        try:
+            values = tuple(int(v) for v in text.split(","))
+            if len(values) == 3 and all(v > 0 for v in values):
+                return values
+        except ValueError:
+            pass
+        print(f"railnoise: ignoring RAILNOISE_GC_THRESHOLDS={text!r} (want three positive "
+              "integers, e.g. 700,10,10)", file=sys.stderr)
+    return GC_THRESHOLDS

@@ -1,0 +1,156 @@
+"""A headless websocket client of the served dashboard: one real Bokeh session, no browser.
+
+It speaks the Bokeh server protocol through ``bokeh.client`` (the same websocket messages a
+browser sends and receives), so a load test can open 30 sessions against one ``panel serve``
+without 30 Chromium renderers competing with the server for this machine's cores: the
+students' browsers run on their own machines, the server is what is shared.
+
+Each :class:`WsSession` owns a thread running its own Tornado IOLoop. It announces
+``document_ready`` like BokehJS does (Panel then treats the session as loaded), sets
+``TCP_NODELAY`` like browsers do (else Nagle + delayed ACK add ~40 ms to the two-message slider
+update), and records when the data sources of the document change.
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+__all__ = ["WsSession"]
+
+
+class WsSession:
+    """One dashboard session over a websocket.
+
+    Parameters
+    ----------
+    url : str
+        The app's HTTP URL, e.g. ``http://127.0.0.1:5006/app``.
+    timeout : float
+        Seconds to wait for the session to open.
+    """
+
+    def __init__(self, url: str, timeout: float = 120.0):
+        self.url = url
+        self.session = None
+        self.error: BaseException | None = None
+        self._opened = threading.Event()
+        self._closed = threading.Event()
+        self._lock = threading.Lock()
+        self._changes: list[tuple[float, str]] = []  # (perf_counter, source id)
+        self._thread = threading.Thread(target=self._run, daemon=True, name="ws-session")
+        self._thread.start()
+        if not self._opened.wait(timeout):
+            raise TimeoutError(f"session did not open within {timeout:g} s")
+        if self.error is not None:
+            raise self.error
+
+    # -- the session's thread -----------------------------------------------------------
+    def _run(self):
+        try:
+            import panel  # noqa: F401  (registers Panel's Bokeh models for the client document)
+            from bokeh.client import pull_session
+            from bokeh.document.events import MessageSentEvent
+            from bokeh.events import DocumentReady
+            from bokeh.models import ColumnDataSource
+            self.session = s = pull_session(url=self.url)
+            s._connection._socket._socket.protocol.set_nodelay(True)
+            self.document = doc = s.document
+            doc.callbacks.trigger_on_change(MessageSentEvent(doc, "bokeh_event", DocumentReady()))
+            self.sources = [m for m in doc.models if isinstance(m, ColumnDataSource)]
+            for src in self.sources:
+                src.on_change("data", self._on_data(src.id))
+        except BaseException as exc:  # noqa: BLE001 - re-raised in the constructor
+            self.error = exc
+            self._opened.set()
+            return
+        self._opened.set()
+        try:
+            s._connection.loop_until_closed()  # runs this session's IOLoop until closed
+        finally:
+            self._closed.set()
+
+    def _on_data(self, sid):
+        def cb(_attr, _old, _new):
+            with self._lock:
+                self._changes.append((time.perf_counter(), sid))
+        return cb
+
+    def _call(self, fn, timeout: float = 10.0):
+        """Run ``fn()`` on the session's IOLoop and return its result."""
+        done, out = threading.Event(), {}
+
+        def wrapper():
+            try:
+                out["value"] = fn()
+            except BaseException as exc:  # noqa: BLE001
+                out["error"] = exc
+            done.set()
+        self.session._connection._loop.add_callback(wrapper)
+        if not done.wait(timeout):
+            raise TimeoutError("the session's IOLoop did not respond")
+        if "error" in out:
+            raise out["error"]
+        return out.get("value")
+
+    # -- API ------------------------------------------------------------------------------
+    def slider(self, title_contains: str):
+        """The first slider model whose title contains ``title_contains``."""
+        def find():
+            for m in self.document.models:
+                t = getattr(m, "title", None)
+                if isinstance(t, str) and title_contains in t and "value_throttled" in m.properties():
+                    return m
+            raise LookupError(f"no slider titled like {title_contains!r}")
+        return self._call(find)
+
+    def set_slider(self, slider, value: float) -> float:
+        """Move ``slider`` to ``value`` like a keyboard step (``value`` then ``value_throttled``);
+        returns the send time (``time.perf_counter()``)."""
+        t = time.perf_counter()
+
+        def change():
+            slider.value = value
+            slider.set_from_json("value_throttled", value)  # read-only in Python; set by the client
+        self._call(change)
+        return t
+
+    def reset_changes(self):
+        with self._lock:
+            self._changes.clear()
+
+    def changes(self) -> list[tuple[float, str]]:
+        """``(time, source id)`` of every data-source change since :meth:`reset_changes`."""
+        with self._lock:
+            return list(self._changes)
+
+    def wait_changes(self, n_sources: int, timeout: float = 30.0, quiet: float | None = None):
+        """Wait until ``n_sources`` distinct sources changed (or, with ``quiet``, until no change
+        for ``quiet`` s after the first); returns the changes. Raises ``TimeoutError``."""
+        deadline = time.perf_counter() + timeout
+        while time.perf_counter() < deadline:
+            ch = self.changes()
+            if quiet is not None:
+                if ch and time.perf_counter() - ch[-1][0] > quiet:
+                    return ch
+            elif len({sid for _, sid in ch}) >= n_sources:
+                return ch
+            time.sleep(0.002)
+        raise TimeoutError(f"{len({sid for _, sid in self.changes()})} of {n_sources} sources changed "
+                           f"within {timeout:g} s")
+
+    def data(self, key: str) -> list:
+        """The ``key`` column of every source holding it (copies, read on the session's loop)."""
+        def read():
+            import numpy as np
+            return [np.array(s.data[key], copy=True) for s in self.sources if key in s.data]
+        return self._call(read)
+
+    def close(self, timeout: float = 10.0):
+        """Close the websocket and stop the session's thread."""
+        if self.session is not None and not self._closed.is_set():
+            try:
+                self.session._connection._loop.add_callback(self.session.close)
+            except RuntimeError:
+                pass
+        self._closed.wait(timeout)
+        self._thread.join(timeout)
