@@ -1,0 +1,85 @@
+"""Concurrent websocket sessions against a real ``panel serve`` process (no browser).
+
+Six sessions move the pad-stiffness slider *at the same time*, each to its own value. Every
+session must receive exactly the receptance map of its own stiffness (computed here
+independently), never another session's: the isolation requirement under concurrency, checked
+on the data the clients actually received.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+import urllib.request
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from railnoise_app.models.track import Support, Track
+from railnoise_app.views.receptance import ReceptanceView
+from tests.load.wsclient import WsSession
+from tests.ui.conftest import free_port
+
+pytestmark = pytest.mark.slow
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def served_url():
+    port = free_port()
+    cmd = [sys.executable, "-m", "panel", "serve", "railnoise_app/app.py", "--port", str(port),
+           "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}", "--liveness"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env=dict(os.environ, PYTHONUNBUFFERED="1"), start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/liveness", timeout=1):
+                    break
+            except OSError:
+                if proc.poll() is not None or time.monotonic() > deadline:
+                    raise RuntimeError("panel serve did not start")
+                time.sleep(0.1)
+        yield f"http://127.0.0.1:{port}/app"
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+
+
+def test_concurrent_sessions_each_receive_their_own_results(served_url):
+    n = 6
+    with ThreadPoolExecutor(n) as pool:
+        sessions = list(pool.map(lambda _: WsSession(served_url), range(n)))
+    try:
+        sliders = [s.slider("Pad stiffness") for s in sessions]
+        k0 = sliders[0].value
+        targets = [k0 + (i + 1) * 3 * sliders[0].step for i in range(n)]  # distinct, in range
+        for s in sessions:
+            s.reset_changes()
+
+        def move(i):
+            sessions[i].set_slider(sliders[i], targets[i])
+            return sessions[i].wait_changes(0, timeout=60, quiet=1.0)
+        with ThreadPoolExecutor(n) as pool:
+            changes = list(pool.map(move, range(n)))
+        assert all(changes)
+        images = []
+        for i, s in enumerate(sessions):
+            got = s.data("image")
+            assert len(got) == 1
+            images.append(np.asarray(got[0][0], dtype=float))
+            expected = ReceptanceView(track=Track(support=Support(pad_stiffness=targets[i]))).map_data()
+            np.testing.assert_allclose(images[-1], expected["receptance_db"], atol=1e-3)  # dB (float32)
+            assert sliders[i].value == targets[i]
+        # the maps really differ between sessions (so the check above could fail)
+        assert min(np.max(np.abs(a - b)) for a in images for b in images if a is not b) > 0.05
+    finally:
+        for s in sessions:
+            s.close()

@@ -1,0 +1,169 @@
+"""Live Bokeh figures of the dashboard (``railnoise_app/views/live.py``).
+
+Each figure is built once; a model change refills the *same* data sources with the data of the
+views' ``*_data`` methods, which also feed the HoloViews elements (two routes, one truth).
+"""
+import numpy as np
+import pytest
+from bokeh.models import ColorBar, ColumnDataSource, Span
+
+from railnoise_app.views import InteractionView, ReceptanceView
+from railnoise_app.views.live import LiveFigure, new_figure, plot_array
+from railnoise_app.views.noise import NoiseView
+
+
+def _sources(fig):
+    return list(fig.select(type=ColumnDataSource))
+
+
+def _labels(fig):
+    return [ax.axis_label for ax in (*fig.xaxis, *fig.yaxis)]
+
+
+def _finite_or_nan(values):
+    a = np.asarray(values, dtype=float)
+    return not np.isinf(a).any()
+
+
+@pytest.fixture(scope="module")
+def receptance():
+    v = ReceptanceView()
+    return v, v.figures()
+
+
+def test_receptance_figures_have_units_and_data(receptance):
+    view, figs = receptance
+    assert set(figs) == {"map", "fig1", "fig2", "decay"}
+    for live in figs.values():
+        fig = live.figure
+        assert all("[" in label and "]" in label for label in _labels(fig)), _labels(fig)
+        for src in _sources(fig):
+            for key, col in src.data.items():
+                if key in ("image",):
+                    col = np.concatenate([np.ravel(c) for c in col])
+                if np.asarray(col).dtype.kind == "f":
+                    assert len(col) and _finite_or_nan(col)
+    # the map's image is the map_data array, colour range = data range
+    m = view.map_data()
+    src = _sources(figs["map"].figure)[0]
+    np.testing.assert_array_equal(src.data["image"][0], m["receptance_db"])
+    bar = figs["map"].figure.select_one(ColorBar)
+    assert bar.color_mapper.low == pytest.approx(np.nanmin(m["receptance_db"]))
+    assert bar.color_mapper.high == pytest.approx(np.nanmax(m["receptance_db"]))
+    # the image covers the bay: half a cell beyond the first/last position
+    dx = float(m["position"][1] - m["position"][0])
+    assert src.data["y"][0] == pytest.approx(-dx / 2)
+    assert src.data["dh"][0] == pytest.approx(view.track.sleeper_spacing + dx)
+
+
+def test_fig1_curves_match_the_holoviews_element(receptance):
+    view, figs = receptance
+    el = view.fig1_element()
+    fig = figs["fig1"].figure
+    srcs = [r.data_source for r in fig.renderers if "receptance_db" in r.data_source.data]  # in order
+    assert len(srcs) == 4
+    for src, (label, curve) in zip(srcs, el.items()):
+        np.testing.assert_array_equal(src.data["receptance_db"], curve.dimension_values(1))
+    items = [it.label["value"] for it in fig.legend[0].items]
+    assert items == list(el.keys())
+    assert items[-1].startswith("mid-span (x = 0.3")
+
+
+def test_model_change_refills_the_same_sources():
+    view = ReceptanceView()
+    figs = view.figures()
+    srcs = {k: _sources(f.figure) for k, f in figs.items()}
+    before = {k: [dict(s.data) for s in v] for k, v in srcs.items()}
+    n = {k: f.n_updates for k, f in figs.items()}
+    view.track.support.pad_stiffness = 900e6
+    for k, f in figs.items():
+        assert f.n_updates == n[k] + 1, k  # exactly one update per recompute
+        assert _sources(f.figure) == srcs[k]  # same source objects, no rebuilt figure
+    changed = [np.asarray(s.data["receptance_db"]) for s in srcs["fig1"]]
+    old = [np.asarray(d["receptance_db"]) for d in before["fig1"]]
+    assert any(np.max(np.abs(a - b)) > 0.5 for a, b in zip(changed, old))  # dB
+
+
+def test_frequency_moves_markers_and_fig2_only():
+    view = ReceptanceView()
+    figs = view.figures()
+    n_map = figs["map"].n_updates
+    view.frequency = 250.0
+    assert figs["map"].n_updates == n_map  # the map itself is not refilled
+    spans = {k: figs[k].figure.select_one(Span) for k in ("map", "fig1")}
+    assert spans["fig1"].location == pytest.approx(250.0)
+    assert spans["map"].location == pytest.approx(np.log10(250.0))
+    fig2 = figs["fig2"].figure
+    assert fig2.legend[0].items[0].label["value"] == "250 Hz"
+    x, mag = view.fig2_data()
+    np.testing.assert_array_equal(_sources(fig2)[0].data["receptance_db_cut"], mag)
+    # Fig. 1 and the decay rate share their frequency axis; the map's log10 axis is its own
+    assert figs["fig1"].figure.x_range is figs["decay"].figure.x_range
+    assert figs["map"].figure.x_range is not figs["fig1"].figure.x_range
+
+
+def test_interaction_figures_follow_speed():
+    view = InteractionView()
+    figs = view.figures()
+    assert set(figs) == {"force", "displacement", "spectrum"}
+    force = _sources(figs["force"].figure)[0].data
+    assert 10 < len(force["time"]) <= 1000 + 2
+    assert np.mean(force["contact_force"]) == pytest.approx(view.wheel.static_load / 1e3, rel=0.05)  # kN
+    for live in figs.values():
+        assert all("[" in label for label in _labels(live.figure))
+    start = figs["force"].figure.select_one(Span).location
+    assert start == pytest.approx(float(view.result.time_s[view.result.analysis_start]))
+    view.simulation.speed = 30.0
+    lines = [s for s in _sources(figs["spectrum"].figure) if "xs" in s.data][0]
+    fp = 30.0 / view.track.sleeper_spacing
+    xs = np.array([x[0] for x in lines.data["xs"]])
+    np.testing.assert_allclose(xs, fp * np.arange(1, len(xs) + 1), rtol=1e-5)
+    spec = [s for s in _sources(figs["spectrum"].figure) if "force_spectrum" in s.data][0].data
+    lo, hi = np.nanmin(spec["force_spectrum"]), np.nanmax(spec["force_spectrum"])
+    assert all(y[0] == pytest.approx(lo) and y[1] == pytest.approx(hi) for y in lines.data["ys"])
+
+
+def test_figures_never_compute_a_hidden_view():
+    view = NoiseView(active=False)
+    figs = view.figures()
+    assert view._result is None  # building the figures did not run the noise chain
+    assert all(f.n_updates == 0 for f in figs.values())
+    view.active = True  # shown: computes once, the figures fill
+    assert view._result is not None and all(f.n_updates == 1 for f in figs.values())
+    power = _sources(figs["power"].figure)
+    assert len(power) == 4 and all(len(s.data["sound_power"]) == len(s.data["band_centre"]) for s in power)
+    assert all(_finite_or_nan(s.data["sound_power"]) for s in power)
+
+
+def test_failed_update_keeps_previous_data():
+    import param
+
+    class Dummy(param.Parameterized):
+        revision = param.Integer(0)
+        fail = param.Boolean(False)
+
+    d = Dummy()
+    fig = new_figure("t", "x [m]", "y [m]")
+    src = ColumnDataSource({"x": [], "y": []})
+    fig.line("x", "y", source=src)
+
+    def update():
+        if d.fail:
+            raise ValueError("bad input")
+        src.data = {"x": [0.0, 1.0], "y": [float(d.revision)] * 2}
+    live = LiveFigure(d, fig, update)
+    d.revision = 1
+    assert src.data["y"] == [1.0, 1.0] and live.n_updates == 2
+    d.fail = True
+    d.revision = 2
+    assert src.data["y"] == [1.0, 1.0] and live.n_updates == 2
+    live.unwatch()
+    d.fail = False
+    d.revision = 3
+    assert live.n_updates == 2
+
+
+def test_plot_array_replaces_infinities():
+    out = plot_array([1.0, np.inf, -np.inf, np.nan, 2.0])
+    assert out.dtype == np.float32
+    assert np.isnan(out[1:4]).all() and out[0] == 1.0 and out[4] == 2.0

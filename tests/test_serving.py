@@ -1,0 +1,84 @@
+"""Process settings for serving (``railnoise_app/serving.py``): GC tuning and its pause log."""
+import gc
+import json
+
+import pytest
+
+from railnoise_app import serving
+
+
+@pytest.fixture
+def fresh_gc(monkeypatch):
+    """Run configure_gc as if in a new process, then restore this process's GC state."""
+    thresholds = gc.get_threshold()
+    callbacks = list(gc.callbacks)
+    monkeypatch.setattr(serving, "_configured", False)
+    yield
+    gc.unfreeze()
+    gc.set_threshold(*thresholds)
+    gc.callbacks[:] = callbacks
+
+
+def test_configure_gc_once_per_process(fresh_gc, monkeypatch):
+    monkeypatch.delenv(serving.GC_ENV, raising=False)
+    monkeypatch.delenv("RAILNOISE_GC_THRESHOLDS", raising=False)
+    assert serving.configure_gc(freeze=False) is True
+    assert gc.get_threshold() == serving.GC_THRESHOLDS
+    gc.set_threshold(700, 10, 10)
+    assert serving.configure_gc() is False  # later calls (every session runs app.py) do nothing
+    assert gc.get_threshold() == (700, 10, 10)
+
+
+def test_freeze_moves_import_time_objects_out_of_collections(fresh_gc, monkeypatch):
+    monkeypatch.delenv(serving.GC_ENV, raising=False)
+    frozen_before = gc.get_freeze_count()
+    serving.configure_gc(freeze=True)
+    assert gc.get_freeze_count() > frozen_before + 10_000  # the imported libraries
+    # objects created afterwards are collected as usual
+    import weakref
+
+    class Node:
+        pass
+    a, b = Node(), Node()
+    a.other, b.other = b, a  # a cycle: only the collector frees it
+    ref = weakref.ref(a)
+    del a, b
+    gc.collect()
+    assert ref() is None
+
+
+def test_tuning_can_be_turned_off_or_overridden(fresh_gc, monkeypatch, capsys):
+    monkeypatch.setenv(serving.GC_ENV, "0")
+    before = gc.get_threshold()
+    assert serving.configure_gc() is False
+    assert gc.get_threshold() == before
+    monkeypatch.setattr(serving, "_configured", False)
+    monkeypatch.delenv(serving.GC_ENV)
+    monkeypatch.setenv("RAILNOISE_GC_THRESHOLDS", "1000,5,5")
+    serving.configure_gc(freeze=False)
+    assert gc.get_threshold() == (1000, 5, 5)
+    monkeypatch.setattr(serving, "_configured", False)
+    monkeypatch.setenv("RAILNOISE_GC_THRESHOLDS", "1000,five")
+    serving.configure_gc(freeze=False)
+    assert gc.get_threshold() == serving.GC_THRESHOLDS
+    assert "ignoring RAILNOISE_GC_THRESHOLDS='1000,five'" in capsys.readouterr().err
+
+
+def test_pause_logger_prints_long_collections_only(monkeypatch, capsys):
+    clock = iter([10.0, 10.005, 20.0, 20.25])
+    monkeypatch.setattr(serving.time, "perf_counter", lambda: next(clock))
+    serving.gc_pause_logger("start", {"generation": 0})
+    serving.gc_pause_logger("stop", {"generation": 0, "collected": 3})  # 5 ms: not logged
+    serving.gc_pause_logger("start", {"generation": 2})
+    serving.gc_pause_logger("stop", {"generation": 2, "collected": 1234})  # 250 ms
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("RAILNOISE_GC ")]
+    assert len(lines) == 1
+    rec = json.loads(lines[0].split(" ", 1)[1])
+    assert rec == {"generation": 2, "pause_ms": 250.0, "collected": 1234}
+
+
+def test_timing_log_installs_the_pause_logger(fresh_gc, monkeypatch):
+    monkeypatch.setenv("RAILNOISE_TIMING_LOG", "1")
+    monkeypatch.setenv(serving.GC_ENV, "0")
+    serving.configure_gc()
+    assert serving.gc_pause_logger in gc.callbacks
