@@ -5,7 +5,7 @@ Starts ``panel serve railnoise_app/app.py`` on a free loopback port (with
 log), drives Debian's Chromium with Playwright and measures, per slider step:
 
 * **server**: the view's refresh as logged by the app — the model computation plus the
-  HoloViews/Bokeh updates it triggers (``compute_ms`` / ``refresh_ms``);
+  live-figure (Bokeh data source) updates it triggers (``compute_ms`` / ``refresh_ms``);
 * **browser**: from the key press on the slider handle (the slider's ``value_throttled``
   changes at once for keyboard steps, like a mouse release) until every data source of the
   visible plots has changed in the Bokeh document *and* two animation frames have passed

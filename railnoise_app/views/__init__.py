@@ -1,9 +1,10 @@
-"""Panel + HoloViews views: thin layers that take result objects and return HoloViews elements.
+"""Panel + Bokeh views: thin layers that take result objects and draw them.
 
 Each view is a ``param.Parameterized`` holding references to the (per-session) model objects. It
 watches their parameters, recomputes its result once per change (``revision`` counter) and
-exposes ``hv.DynamicMap`` objects over ``@param.depends("revision")`` methods, so plots are
-updated in place rather than rebuilt. The physics and model layers never import Panel.
+offers its data twice, from the same ``*_data`` methods: HoloViews elements (``*_element``, for
+notebooks) and live Bokeh figures (``figures()``, for the dashboard: built once, their data
+sources refilled in place, see :mod:`.live`). The physics and model layers never import Panel.
 """
 from __future__ import annotations
 

@@ -22,7 +22,8 @@ from bokeh.models import (ColumnDataSource, CustomJSHover, DataRange1d, HoverToo
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
-__all__ = ["LiveFigure", "new_figure", "add_line", "vspan", "PALETTE", "plot_array"]
+__all__ = ["LiveFigure", "new_figure", "add_line", "add_hover", "vspan", "place_legend",
+           "log10_hover_formatter", "PALETTE", "plot_array"]
 
 #: Line colours, in order (HoloViews' default cycle is the same Category10).
 PALETTE = tuple(Category10_10)
