@@ -40,6 +40,32 @@ def _document_batch():
     return pn.io.hold()
 
 
+def _publish(fn) -> bool:
+    """Run ``fn`` (which changes plot data) so its document events leave as ONE message.
+
+    Called on the session's event-loop thread (or outside a server): ``fn`` runs now inside
+    :func:`_document_batch`. Called from a worker thread of ``panel serve --num-threads N``:
+    Panel's hold would hand the events to Bokeh one by one (one websocket message per data
+    source), so ``fn`` is scheduled on the event loop instead and runs there under Panel's
+    ``unlocked()``, which writes all its events in one message. Returns True if deferred.
+    """
+    import panel as pn
+    doc = pn.state.curdoc
+    unblocked = getattr(pn.state, "_unblocked", None)
+    session = getattr(doc, "session_context", None) if doc is not None else None
+    if session is None or unblocked is None or unblocked(doc) or not pn.state.loaded:
+        with _document_batch():
+            fn()
+        return False
+    from panel.io.state import set_curdoc
+
+    def on_loop():
+        with set_curdoc(doc), pn.io.unlocked():
+            fn()
+    doc.add_next_tick_callback(on_loop)
+    return True
+
+
 def dim(name: str, label: str) -> hv.Dimension:
     """A HoloViews dimension whose axis label already carries the unit, e.g. ``Frequency [Hz]``."""
     return hv.Dimension(name, label=label)
@@ -137,15 +163,19 @@ class ModelWatcher(param.Parameterized):
         finally:
             self.last_compute_s = time.perf_counter() - t0
         self.error = ""
-        # one held batch of document events for all figure updates (one websocket message)
-        with _document_batch():
+        t_compute = self.last_compute_s
+
+        def bump():  # the figures follow ``revision``: all their updates in one message
+            t1 = time.perf_counter()
             self.revision += 1
-        self.last_refresh_s = time.perf_counter() - t0
-        self.n_refreshes += 1
-        if os.environ.get(TIMING_ENV, "0") not in ("", "0"):
-            print("RAILNOISE_TIMING {\"view\": \"%s\", \"n\": %d, \"compute_ms\": %.2f, \"refresh_ms\": %.2f}"
-                  % (type(self).__name__, self.n_refreshes, 1e3 * self.last_compute_s,
-                     1e3 * self.last_refresh_s), file=sys.stderr, flush=True)
+            # compute + figure updates (excluding any wait for the event loop)
+            self.last_refresh_s = t_compute + time.perf_counter() - t1
+            self.n_refreshes += 1
+            if os.environ.get(TIMING_ENV, "0") not in ("", "0"):
+                print("RAILNOISE_TIMING {\"view\": \"%s\", \"n\": %d, \"compute_ms\": %.2f, \"refresh_ms\": %.2f}"
+                      % (type(self).__name__, self.n_refreshes, 1e3 * t_compute,
+                         1e3 * self.last_refresh_s), file=sys.stderr, flush=True)
+        _publish(bump)
 
     @property
     def result(self):

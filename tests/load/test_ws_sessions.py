@@ -27,11 +27,14 @@ pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope="module")
-def served_url():
+@pytest.fixture(scope="module", params=[0, 2], ids=["loop", "2-threads"])
+def served_url(request):
+    """``panel serve`` with callbacks on the event loop, and with the README's 2 worker threads."""
     port = free_port()
     cmd = [sys.executable, "-m", "panel", "serve", "railnoise_app/app.py", "--port", str(port),
            "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}", "--liveness"]
+    if request.param:
+        cmd += ["--num-threads", str(request.param)]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env=dict(os.environ, PYTHONUNBUFFERED="1"), start_new_session=True)
     try:
@@ -70,6 +73,8 @@ def test_concurrent_sessions_each_receive_their_own_results(served_url):
         with ThreadPoolExecutor(n) as pool:
             changes = list(pool.map(move, range(n)))
         assert all(changes)
+        # all seven plot sources of one update arrive in one websocket message
+        assert all(s.data_messages() == [7] for s in sessions), [s.data_messages() for s in sessions]
         images = []
         for i, s in enumerate(sessions):
             got = s.data("image")

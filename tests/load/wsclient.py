@@ -37,6 +37,7 @@ class WsSession:
         self._closed = threading.Event()
         self._lock = threading.Lock()
         self._changes: list[tuple[float, str]] = []  # (perf_counter, source id)
+        self._messages: list[int] = []  # per received PATCH-DOC: its number of data-source changes
         self._thread = threading.Thread(target=self._run, daemon=True, name="ws-session")
         self._thread.start()
         if not self._opened.wait(timeout):
@@ -54,6 +55,14 @@ class WsSession:
             from bokeh.models import ColumnDataSource
             self.session = s = pull_session(url=self.url)
             s._connection._socket._socket.protocol.set_nodelay(True)
+            handle_patch = s._handle_patch
+
+            def counted(message, handle_patch=handle_patch):
+                events = message.content.get("events", [])
+                with self._lock:
+                    self._messages.append(sum(e.get("kind") == "ColumnDataChanged" for e in events))
+                handle_patch(message)
+            s._handle_patch = counted
             self.document = doc = s.document
             doc.callbacks.trigger_on_change(MessageSentEvent(doc, "bokeh_event", DocumentReady()))
             self.sources = [m for m in doc.models if isinstance(m, ColumnDataSource)]
@@ -117,6 +126,12 @@ class WsSession:
     def reset_changes(self):
         with self._lock:
             self._changes.clear()
+            self._messages.clear()
+
+    def data_messages(self) -> list[int]:
+        """Data-source changes per received message since :meth:`reset_changes` (0s omitted)."""
+        with self._lock:
+            return [n for n in self._messages if n]
 
     def changes(self) -> list[tuple[float, str]]:
         """``(time, source id)`` of every data-source change since :meth:`reset_changes`."""
