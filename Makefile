@@ -18,7 +18,7 @@ install-test: $(BIN)/python
 
 ## make serve: install everything and start the dashboard on http://localhost:$(PORT)
 serve: install
-	$(BIN)/panel serve railnoise_app/app.py --warm --port $(PORT) --address 127.0.0.1 --allow-websocket-origin=localhost:$(PORT) --allow-websocket-origin=127.0.0.1:$(PORT)
+	$(BIN)/panel serve railnoise_app/app.py --setup railnoise_app/serve_setup.py --warm --num-threads 2 --port $(PORT) --address 127.0.0.1 --allow-websocket-origin=localhost:$(PORT) --allow-websocket-origin=127.0.0.1:$(PORT)
 
 ## Chromium for the browser tests comes from Debian (Playwright cannot download browsers here)
 browser-deps:

@@ -82,7 +82,7 @@ class Server:
         env = dict(os.environ, RAILNOISE_TIMING_LOG="1", PYTHONUNBUFFERED="1")
         cmd = [sys.executable, "-m", "panel", "serve", "railnoise_app/app.py", "--port", str(port),
                "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}",
-               "--liveness"] + (["--warm"] if warm else [])
+               "--liveness", "--setup", "railnoise_app/serve_setup.py"] + (["--warm"] if warm else [])
         self.t_start = time.perf_counter()
         self.proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                                      stderr=subprocess.STDOUT, text=True, start_new_session=True)

@@ -44,5 +44,7 @@ def create_app(template: bool | None = None, sync_url: bool | None = None):
 
 
 if pn.state.served or __name__ == "__main__":
-    configure_gc()  # once per process: see railnoise_app/serving.py
+    # once per process; without `--setup railnoise_app/serve_setup.py` (which freezes the
+    # import-time objects before any session exists) only the thresholds are set here
+    configure_gc(freeze=False)
     create_app().servable(title="railnoise")

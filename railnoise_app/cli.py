@@ -187,7 +187,8 @@ def cmd_serve(args) -> int:
            "--address", args.address, "--allow-websocket-origin", f"localhost:{args.port}",
            "--allow-websocket-origin", f"127.0.0.1:{args.port}",
            "--num-threads", str(args.threads), "--check-unused-sessions", "10000",
-           "--unused-session-lifetime", "60000", "--warm"]
+           "--unused-session-lifetime", "60000", "--warm",
+           "--setup", str(app.parent / "serve_setup.py")]
     if args.show:
         cmd.append("--show")
     print(f"railnoise dashboard on http://{args.address}:{args.port}/app", file=sys.stderr)

@@ -176,9 +176,11 @@ class Dashboard(pn.viewable.Viewer):
     def dispose(self) -> None:
         """Drop this session's watchers and layout (called when its session is destroyed).
 
-        Afterwards nothing outside the Dashboard's own objects refers to it; it can still be
-        garbage collected without this (all references are between per-session objects), but
-        this breaks the cycles at once.
+        Afterwards nothing outside the Dashboard's own objects refers to it (all references are
+        between per-session objects, so it would be collected without this too). This drops the
+        watchers between models, views and live figures and the views' results (their arrays
+        are freed at once by reference counting); the remaining per-session cycles (Bokeh
+        models, Panel panes) go with the next full garbage collection.
         """
         if self._disposed:
             return
@@ -189,6 +191,8 @@ class Dashboard(pn.viewable.Viewer):
         self._own_watchers = []
         for view in self.model_views():
             view.active = False
+            view.close_figures()
+            view._result = None
             for obj, w in getattr(view, "_watchers", []):
                 with contextlib.suppress(Exception):
                     obj.param.unwatch(w)
@@ -759,11 +763,13 @@ class Dashboard(pn.viewable.Viewer):
         if self._views_tabs is None:
             return
         active = self._views_tabs.active
-        holder = self._tab_holders[active]
-        if not holder.objects:
-            holder.objects = [self._tab_builders[active]()]
-        for i, view in enumerate(self.model_views()):
-            view.active = active == i
+        try:
+            holder = self._tab_holders[active]
+            if not holder.objects:
+                holder.objects = [self._tab_builders[active]()]
+        finally:  # even if building failed, the shown tab's view is the active one
+            for i, view in enumerate(self.model_views()):
+                view.active = active == i
 
     def __panel__(self):
         return self.layout()

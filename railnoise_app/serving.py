@@ -12,12 +12,17 @@ enough to set the load test's p95. :func:`configure_gc` therefore
   young generations still catch short-lived cycles, and reference counting frees everything
   else at once, so memory stays bounded (the load test reports the resident memory).
 
-Per-session objects are never frozen: a closed session's objects are collected as usual (see
-``tests/load/test_sessions.py``). ``RAILNOISE_GC_TUNING=0`` in the environment turns this off
+Per-session objects are never frozen (the freeze runs before the server starts): a closed
+session's objects are collected as usual — Bokeh runs a full collection whenever it destroys a
+session's document, which is also when the pause above still occurs (``tests/test_serving.py``
+checks a dashboard built after the freeze is collected). ``RAILNOISE_GC_TUNING=0`` in the environment turns this off
 and ``RAILNOISE_GC_THRESHOLDS=a,b,c`` overrides the thresholds (for comparisons). With ``RAILNOISE_TIMING_LOG`` set, every collection longer than 20 ms
 prints a ``RAILNOISE_GC {...}`` line to stderr (read by ``benchmarks/load_test.py``).
 
-Nothing here imports Panel; :mod:`railnoise_app.app` calls :func:`configure_gc` when served.
+Nothing here imports Panel at import time. The freeze must happen before the first session
+exists (else that session's document would be frozen and never collected), so it runs in
+``panel serve --setup railnoise_app/serve_setup.py`` (:func:`prepare_process`); ``app.py``
+only sets the thresholds (no freeze) when the server was started without it.
 """
 from __future__ import annotations
 
@@ -27,7 +32,7 @@ import os
 import sys
 import time
 
-__all__ = ["configure_gc", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger"]
+__all__ = ["configure_gc", "prepare_process", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger"]
 
 #: ``gc.set_threshold`` values while serving: (allocations before a young collection,
 #: young collections per middle one, middle collections per full one). CPython's defaults
@@ -82,6 +87,26 @@ def configure_gc(freeze: bool = True) -> bool:
         gc.freeze()
     gc.set_threshold(*_thresholds())
     return True
+
+
+def prepare_process() -> bool:
+    """Import and build everything once, then :func:`configure_gc` (before any session exists).
+
+    Run by ``panel serve --setup railnoise_app/serve_setup.py`` (the README's recipe, ``make
+    serve``, ``railnoise serve``): it builds one throw-away dashboard with every tab (no
+    document, nothing computed for hidden tabs) so that lazily imported modules are loaded,
+    disposes it, collects, and freezes what is left: only import-time objects. Returns the
+    result of :func:`configure_gc`.
+    """
+    from .dashboard import Dashboard
+    dash = Dashboard()
+    dash.layout()
+    for build in dash._tab_builders[1:]:
+        build()
+    dash.dispose()
+    del dash, build
+    gc.collect()
+    return configure_gc(freeze=True)
 
 
 def _thresholds() -> tuple[int, ...]:

@@ -167,3 +167,81 @@ def test_plot_array_replaces_infinities():
     out = plot_array([1.0, np.inf, -np.inf, np.nan, 2.0])
     assert out.dtype == np.float32
     assert np.isnan(out[1:4]).all() and out[0] == 1.0 and out[4] == 2.0
+
+
+def test_line_hovers_show_data_values_not_the_pointer():
+    """``$x``/``$y`` in a line hover are the mouse position: tooltips must read the columns."""
+    from bokeh.models import GlyphRenderer, HoverTool, Image
+    figs = {**ReceptanceView().figures(), **InteractionView().figures(),
+            **NoiseView().figures()}
+    for name, live in figs.items():
+        for hover in live.figure.select(type=HoverTool):
+            rends = [r for r in hover.renderers if isinstance(r, GlyphRenderer)]
+            assert rends, name
+            if any(isinstance(r.glyph, Image) for r in rends):
+                continue  # the map: the pointer's cell is the datum
+            fields = [f for _, f in hover.tooltips]
+            assert not any(f.startswith(("$x", "$y")) for f in fields), (name, fields)
+            # each @column exists in every hovered source; shared sources are hovered once
+            for r in rends:
+                cols = set(r.data_source.data)
+                for f in fields:
+                    if f.startswith("@"):
+                        col = f[1:].split("{")[0].strip("{}") if not f.startswith("@{") else f[2:].split("}")[0]
+                        assert col in cols, (name, col, cols)
+            assert len({id(r.data_source) for r in rends}) == len(rends), name
+
+
+def test_close_figures_stops_following():
+    view = ReceptanceView()
+    figs = view.figures()
+    assert len(view._live_figures) >= 4  # incl. the frequency markers
+    n = figs["fig1"].n_updates
+    view.close_figures()
+    view.track.support.pad_stiffness = 700e6
+    view.frequency = 300.0
+    assert figs["fig1"].n_updates == n and view._live_figures == []
+
+
+def test_stale_view_is_not_computed_by_new_figures():
+    view = InteractionView(active=False)
+    _ = view.result  # computed once (e.g. for an export)
+    view.simulation.speed = 41.0  # hidden: marked stale only
+    assert view._stale
+    n_before = view.n_refreshes
+    figs = view.figures()
+    assert all(f.n_updates == 0 for f in figs.values()) and view._stale
+    view.active = True
+    assert view.n_refreshes == n_before + 1
+    assert all(f.n_updates == 1 for f in figs.values())  # one compute, one update each
+
+
+def test_superseded_refresh_does_not_publish():
+    """Two overlapping refreshes (worker threads): the older result never replaces the newer."""
+    import threading
+    view = ReceptanceView()
+    figs = view.figures()
+    gate, started = threading.Event(), threading.Event()
+    compute = view._compute
+    calls = []
+
+    def slow_then_fast():
+        calls.append(1)
+        if len(calls) == 1:  # the first (older) refresh waits until the second has finished
+            started.set()
+            gate.wait(10)
+        return compute()
+    view._compute = slow_then_fast
+    rev = view.revision
+    t = threading.Thread(target=view.refresh)
+    t.start()
+    started.wait(10)
+    view.track.support.pad_stiffness = 800e6  # second refresh: computes and publishes now
+    assert view.revision == rev + 1
+    newest = view.map_data()["receptance_db"].copy()
+    gate.set()
+    t.join(10)
+    assert view.revision == rev + 1  # the older one was dropped
+    np.testing.assert_array_equal(view.map_data()["receptance_db"], newest)
+    src = [s for s in _sources(figs["map"].figure) if "image" in s.data][0]
+    np.testing.assert_array_equal(src.data["image"][0], newest)

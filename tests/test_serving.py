@@ -82,3 +82,39 @@ def test_timing_log_installs_the_pause_logger(fresh_gc, monkeypatch):
     monkeypatch.setenv(serving.GC_ENV, "0")
     serving.configure_gc()
     assert serving.gc_pause_logger in gc.callbacks
+
+
+def test_setup_script_freezes_imports_but_not_later_sessions():
+    """``--setup railnoise_app/serve_setup.py`` in a fresh interpreter: imports frozen, and a
+    dashboard (with its Bokeh document) built afterwards, as a session would, is collected."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    code = r'''
+import gc, runpy, weakref, json
+runpy.run_path("railnoise_app/serve_setup.py")
+frozen = gc.get_freeze_count()
+from bokeh.document import Document
+from panel.io.state import set_curdoc
+from railnoise_app.dashboard import LIVE_DASHBOARDS, Dashboard
+before = len(LIVE_DASHBOARDS)
+doc = Document()
+with set_curdoc(doc):
+    dash = Dashboard()
+    doc.add_root(dash.layout().get_root(doc))
+refs = [weakref.ref(dash), weakref.ref(dash.track), weakref.ref(doc)]
+dash.dispose(); doc.clear()
+del dash, doc
+gc.collect()
+print(json.dumps({"frozen": frozen, "before": before, "alive": [r() is not None for r in refs],
+                  "thresholds": gc.get_threshold()}))
+'''
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True,
+                         timeout=180)
+    assert out.returncode == 0, out.stderr[-3000:]
+    rec = json.loads(out.stdout.strip().splitlines()[-1])
+    assert rec["frozen"] > 100_000  # Panel, Bokeh, HoloViews, NumPy, SciPy, the app's modules
+    assert rec["before"] == 0  # the setup's throw-away dashboard is gone (not frozen alive)
+    assert rec["alive"] == [False, False, False]
+    assert tuple(rec["thresholds"]) == serving.GC_THRESHOLDS

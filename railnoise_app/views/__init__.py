@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import threading
 import time
 
 import holoviews as hv
@@ -53,6 +54,8 @@ def _publish(fn) -> bool:
     doc = pn.state.curdoc
     unblocked = getattr(pn.state, "_unblocked", None)
     session = getattr(doc, "session_context", None) if doc is not None else None
+    if session is not None and getattr(session, "destroyed", False):
+        return False  # the session ended while this computed: nobody to show it to
     if session is None or unblocked is None or unblocked(doc) or not pn.state.loaded:
         with _document_batch():
             fn()
@@ -60,9 +63,14 @@ def _publish(fn) -> bool:
     from panel.io.state import set_curdoc
 
     def on_loop():
+        if getattr(doc.session_context, "destroyed", True):
+            return
         with set_curdoc(doc), pn.io.unlocked():
             fn()
-    doc.add_next_tick_callback(on_loop)
+    try:
+        doc.add_next_tick_callback(on_loop)
+    except (RuntimeError, AttributeError):  # document torn down meanwhile
+        return False
     return True
 
 
@@ -99,6 +107,11 @@ class ModelWatcher(param.Parameterized):
         self.last_compute_s = float("nan")
         self.last_refresh_s = float("nan")
         self.n_refreshes = 0
+        #: refresh sequence: a result is published only if no newer refresh has started
+        self._seq = 0
+        self._seq_lock = threading.Lock()
+        #: the live figures following this view (see :mod:`.live`), for :meth:`close_figures`
+        self._live_figures = []
         self._rewire()
         if self.active:
             self.refresh()
@@ -149,24 +162,37 @@ class ModelWatcher(param.Parameterized):
             # computed on demand by a plot callback while inactive: let revision followers
             # (warnings, other panes) catch up
             self._lazy = False
-            self.revision += 1
+            _publish(lambda: setattr(self, "revision", self.revision + 1))
 
     def refresh(self):
-        """Recompute now; on ``ValueError`` keep the previous result and set ``error``."""
+        """Recompute now; on ``ValueError`` keep the previous result and set ``error``.
+
+        Served with worker threads, two refreshes of one view may overlap: each takes a
+        sequence number and only the newest one publishes (an older compute finishing last
+        never replaces a newer result). The result is stored and ``revision`` bumped in one
+        step (:func:`_publish`), so a figure update never mixes two results.
+        """
         self._stale = self._lazy = False
+        with self._seq_lock:
+            self._seq += 1
+            seq = self._seq
         t0 = time.perf_counter()
         try:
-            self._result = self._compute()
+            result = self._compute()
         except ValueError as exc:
-            self.error = str(exc)
+            if seq == self._seq:
+                self.error = str(exc)
             return
         finally:
             self.last_compute_s = time.perf_counter() - t0
-        self.error = ""
         t_compute = self.last_compute_s
 
         def bump():  # the figures follow ``revision``: all their updates in one message
+            if seq != self._seq:
+                return  # superseded: the newer refresh publishes its own result
             t1 = time.perf_counter()
+            self._result = result
+            self.error = ""
             self.revision += 1
             # compute + figure updates (excluding any wait for the event loop)
             self.last_refresh_s = t_compute + time.perf_counter() - t1
@@ -176,6 +202,12 @@ class ModelWatcher(param.Parameterized):
                       % (type(self).__name__, self.n_refreshes, 1e3 * t_compute,
                          1e3 * self.last_refresh_s), file=sys.stderr, flush=True)
         _publish(bump)
+
+    def close_figures(self) -> None:
+        """Stop every live figure of this view from following it (e.g. its session ended)."""
+        for live in self._live_figures:
+            live.unwatch()
+        self._live_figures = []
 
     @property
     def result(self):

@@ -176,7 +176,7 @@ class InteractionView(ModelWatcher):
                          FORCE.label, height=280)
         src = ColumnDataSource({TIME.name: [], FORCE.name: []})
         line = add_line(fig, src, TIME.name, FORCE.name, "Contact force")
-        add_hover(fig, [line], [(TIME.label, "$x{0.0000}"), (FORCE.label, "$y{0.000}")])
+        add_hover(fig, [line], [(TIME.label, "@time{0.0000}"), (FORCE.label, "@contact_force{0.000}")])
         place_legend(fig, "top_right")
         start = vspan(fig, line_dash="dotted")
 
@@ -191,7 +191,7 @@ class InteractionView(ModelWatcher):
         src = ColumnDataSource({TIME.name: [], "wheel_displacement": [], "rail_displacement": []})
         lines = [add_line(fig, src, TIME.name, "wheel_displacement", "Wheel", 0),
                  add_line(fig, src, TIME.name, "rail_displacement", "Rail", 1)]
-        add_hover(fig, lines, [(TIME.label, "@time{0.0000}"), ("Wheel [mm]", "@wheel_displacement{0.0000}"),
+        add_hover(fig, lines[:1], [(TIME.label, "@time{0.0000}"), ("Wheel [mm]", "@wheel_displacement{0.0000}"),
                                ("Rail [mm]", "@rail_displacement{0.0000}")])
         place_legend(fig, "top_right")
         start = vspan(fig, line_dash="dotted")
@@ -213,7 +213,7 @@ class InteractionView(ModelWatcher):
         lines_src = ColumnDataSource({"xs": [], "ys": []})
         fig.multi_line("xs", "ys", source=lines_src, line_color="firebrick", line_dash="dashed",
                        line_width=1, line_alpha=0.7, legend_label="Sleeper passing n·V/d")
-        add_hover(fig, [line], [(SFREQ.label, "$x{0.0}"), (SPEC.label, "$y{0.0}")])
+        add_hover(fig, [line], [(SFREQ.label, "@force_frequency{0.0}"), (SPEC.label, "@force_spectrum{0.0}")])
         place_legend(fig, "top_right")
 
         def update():

@@ -140,7 +140,12 @@ class LiveFigure:
         self.n_updates = 0
         self._watcher = view.param.watch(self._on_change, list(depends))
         self._view = view
-        if getattr(view, "_result", True) is not None:  # never compute a hidden view here
+        registry = getattr(view, "_live_figures", None)
+        if registry is not None:
+            registry.append(self)
+        # never compute here: a view without a result, or a stale one, fills the figure with
+        # its next ``revision`` (when shown)
+        if getattr(view, "_result", True) is not None and not getattr(view, "_stale", False):
             self.update()
 
     def update(self) -> None:
@@ -153,7 +158,8 @@ class LiveFigure:
         self.n_updates += 1
 
     def _on_change(self, *_events) -> None:
-        self.update()
+        from . import _publish  # off the event loop (worker thread): run on the loop
+        _publish(self.update)
 
     def unwatch(self) -> None:
         """Stop following the view (the figure keeps its last data)."""

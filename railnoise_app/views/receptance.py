@@ -183,8 +183,8 @@ class ReceptanceView(ModelWatcher):
             src = ColumnDataSource({FREQ.name: [], MAG.name: []})
             lines.append(add_line(fig, src, FREQ.name, MAG.name, list(FIG1_POSITIONS)[i], i))
             sources.append(src)
-        add_hover(fig, lines, [("Force position", "$name"), (FREQ.label, "$x{0}"),
-                               (MAG.label, "$y{0.0}")])
+        add_hover(fig, lines, [("Force position", "$name"), (FREQ.label, "@frequency{0}"),
+                               (MAG.label, "@receptance_db{0.0}")])
         place_legend(fig, "bottom_left")
         items = fig.legend[0].items
         marker = vspan(fig, self.frequency)
@@ -203,7 +203,7 @@ class ReceptanceView(ModelWatcher):
         fig = new_figure("Fig. 2: |α| across the bay at the chosen frequency", BAYPOS.label, CUT.label)
         src = ColumnDataSource({BAYPOS.name: [], CUT.name: []})
         line = add_line(fig, src, BAYPOS.name, CUT.name, "cut")
-        add_hover(fig, [line], [(BAYPOS.label, "$x{0.000}"), (CUT.label, "$y{0.00}")])
+        add_hover(fig, [line], [(BAYPOS.label, "@bay_position{0.000}"), (CUT.label, "@receptance_db_cut{0.00}")])
         place_legend(fig, "top_right")
         legend = fig.legend[0]
 
@@ -218,7 +218,7 @@ class ReceptanceView(ModelWatcher):
         keys = [k for k in self.decay_data() if k != "frequency"]
         src = ColumnDataSource({k: [] for k in ["frequency", *keys]})
         lines = [add_line(fig, src, "frequency", k, k, i) for i, k in enumerate(keys)]
-        add_hover(fig, lines, [(FREQ.label, "@frequency{0}")] + [(f"{k} [dB/m]", f"@{{{k}}}{{0.00}}") for k in keys])
+        add_hover(fig, lines[:1], [(FREQ.label, "@frequency{0}")] + [(f"{k} [dB/m]", f"@{{{k}}}{{0.00}}") for k in keys])
         place_legend(fig, "top_right")
 
         def update():

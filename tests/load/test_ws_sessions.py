@@ -32,7 +32,8 @@ def served_url(request):
     """``panel serve`` with callbacks on the event loop, and with the README's 2 worker threads."""
     port = free_port()
     cmd = [sys.executable, "-m", "panel", "serve", "railnoise_app/app.py", "--port", str(port),
-           "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}", "--liveness"]
+           "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}", "--liveness",
+           "--setup", "railnoise_app/serve_setup.py"]
     if request.param:
         cmd += ["--num-threads", str(request.param)]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
