@@ -61,10 +61,10 @@ class LoadServer(Server):
         self.timings, self.gc_log, self.log, self._lock = [], [], [], threading.Lock()
         threading.Thread(target=self._read, daemon=True).start()
 
-    def gc_pauses_since(self, t0: float) -> list[float]:
-        """Garbage-collection pauses (ms) the app logged since ``t0`` (``RAILNOISE_GC`` lines)."""
+    def gc_pauses_since(self, t0: float, t1: float = float("inf")) -> list[float]:
+        """Garbage-collection pauses (ms) the app logged in [t0, t1) (``RAILNOISE_GC`` lines)."""
         with self._lock:
-            return [d["pause_ms"] for t, d in self.gc_log if t >= t0]
+            return [d["pause_ms"] for t, d in self.gc_log if t0 <= t < t1]
 
 READY = """() => window.Bokeh && Bokeh.documents.length > 0 && Bokeh.documents[0].is_idle
   && [...Bokeh.documents[0].all_models].some(m => m.data != null && (m.data.has
@@ -246,8 +246,11 @@ async def main_async(args):
                         ws_level, url, n, args.seconds, tuple(args.think), args.ramp)
                 peak = max(mem.samples[i0:] or [m0])
                 refresh = [d["refresh_ms"] for d in server.timings_since(t_level, "ReceptanceView")]
-                pauses = server.gc_pauses_since(t_level)
+                t_closed = time.perf_counter()
+                t_drive = t_level + t_open
                 await asyncio.sleep(args.settle)  # sessions expire (unused-session lifetime)
+                phases = [server.gc_pauses_since(t_level, t_drive),
+                          server.gc_pauses_since(t_drive, t_closed), server.gc_pauses_since(t_closed)]
                 m1 = rss_mb(server.proc.pid)
                 p50 = np.percentile(lat, 50) if lat else float("nan")
                 p95 = np.percentile(lat, 95) if lat else float("nan")
@@ -255,7 +258,7 @@ async def main_async(args):
                     base_p95 = p95
                 srv = (f"{np.percentile(refresh, 50):.0f} / {np.percentile(refresh, 95):.0f}"
                        if refresh else "-")
-                gcs = f"{len(pauses)} / {max(pauses):.0f}" if pauses else "0 / -"
+                gcs = " · ".join(f"{len(p)}×{max(p):.0f}" if p else "0" for p in phases)
                 rows.append([n, len(lat), len(errors), f"{p50:.0f}", f"{p95:.0f}",
                              f"{p95 / base_p95:.1f}×", srv, gcs, f"{m0:.0f}", f"{peak:.0f}", f"{m1:.0f}",
                              f"{t_open:.0f}"])
@@ -271,7 +274,7 @@ async def main_async(args):
           f"N {what}, stepping the pad-stiffness slider for {args.seconds:g} s, "
           f"{args.think[0]:g}–{args.think[1]:g} s between moves, sessions opened {args.ramp:g} s apart.\n")
     table(rows, ["N sessions", "steps", "errors", "p50 [ms]", "p95 [ms]", "p95 / single",
-                 "server refresh p50 / p95 [ms]", "server GC pauses ≥ 20 ms: n / max [ms]", "RSS before [MB]", "RSS peak [MB]",
+                 "server refresh p50 / p95 [ms]", "server GC pauses ≥ 20 ms, n×max [ms]: opening · stepping · expiry", "RSS before [MB]", "RSS peak [MB]",
                  f"RSS {args.settle:g} s after close [MB]", "open all [s]"])
     print("\nTarget (issue 6): at N = 10, p95 within 3× the single-user p95; no errors.")
     return 0

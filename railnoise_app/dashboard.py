@@ -525,6 +525,11 @@ class Dashboard(pn.viewable.Viewer):
         loc = location if location is not None else pn.state.location
         if loc is None:
             return
+        if self._layout is None:  # open on the URL's tab (and build only that one)
+            with contextlib.suppress(TypeError, ValueError):
+                tab = int(loc.query_params.get(URL_VIEW_TAB, 0))
+                if 0 <= tab < len(VIEW_TABS):
+                    self._initial_tab = tab
         self.layout()
         self._url_bad = set(self.apply_query(loc.query_params))
 
@@ -748,7 +753,7 @@ class Dashboard(pn.viewable.Viewer):
                                   self._study_tab)
             self._tab_holders = [pn.Column(sizing_mode="stretch_width") for _ in VIEW_TABS]
             views = pn.Tabs(*zip(VIEW_TABS, self._tab_holders), sizing_mode="stretch_width",
-                            dynamic=True)
+                            dynamic=True, active=getattr(self, "_initial_tab", 0))
             self._views_tabs = views
             views.param.watch(self._on_tab, "active")
             self._on_tab()

@@ -85,7 +85,8 @@ def configure_gc(freeze: bool = True) -> bool:
     if freeze:
         gc.collect()
         gc.freeze()
-    gc.set_threshold(*_thresholds())
+    if sys.version_info < (3, 14):  # 3.14's incremental collector reads the thresholds differently
+        gc.set_threshold(*_thresholds())
     return True
 
 

@@ -373,10 +373,14 @@ def test_axes_linked_only_where_meaningful(dash):
 
 def test_view_tabs_are_built_when_first_shown(dash):
     """A new session builds only the shown tab's figures (page-load time, objects per session)."""
+    from bokeh.document import Document
     from bokeh.models import Plot
     layout = dash.layout()
-    root = layout.get_root()
-    titles = lambda: {p.title.text for p in layout.get_root().select({"type": Plot}) if p.title}  # noqa: E731
+    doc = Document()
+    doc.add_root(layout.get_root(doc))
+
+    def titles():
+        return {p.title.text for p in doc.select({"type": Plot}) if p.title}
     assert any("Fig. 1" in t for t in titles())
     assert not any("Contact force" in t for t in titles())
     holders = dash._tab_holders
@@ -387,4 +391,15 @@ def test_view_tabs_are_built_when_first_shown(dash):
     dash._views_tabs.active = 0
     dash._views_tabs.active = 1
     assert holders[1].objects[0] is built  # built once, then reused
-    assert root is not None
+    assert any("Contact force" in t for t in titles())  # now in the served document
+
+
+def test_url_tab_builds_only_that_tab():
+    from panel.io.location import Location
+    d = Dashboard()
+    d.sync_url(Location(search="?view.tab=2&simulation.speed=30"))
+    assert d._views_tabs.active == 2
+    assert d._tab_holders[2].objects and not d._tab_holders[0].objects
+    assert d.noise_view.active and not d.receptance_view.active
+    d.sync_url(Location(search="?view.tab=9"))  # out of range: reported, tab unchanged
+    assert "view.tab" in d.url_error and d._views_tabs.active == 2

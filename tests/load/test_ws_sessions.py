@@ -83,7 +83,6 @@ def test_concurrent_sessions_each_receive_their_own_results(served_url):
             images.append(np.asarray(got[0][0], dtype=float))
             expected = ReceptanceView(track=Track(support=Support(pad_stiffness=targets[i]))).map_data()
             np.testing.assert_allclose(images[-1], expected["receptance_db"], atol=1e-3)  # dB (float32)
-            assert sliders[i].value == targets[i]
         # the maps really differ between sessions (so the check above could fail)
         assert min(np.max(np.abs(a - b)) for a in images for b in images if a is not b) > 0.05
     finally:

@@ -12,6 +12,7 @@ update), and records when the data sources of the document change.
 """
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 
@@ -35,7 +36,7 @@ class WsSession:
         self.error: BaseException | None = None
         self._opened = threading.Event()
         self._closed = threading.Event()
-        self._lock = threading.Lock()
+        self._lock = threading.Condition()
         self._changes: list[tuple[float, str]] = []  # (perf_counter, source id)
         self._messages: list[int] = []  # per received PATCH-DOC: its number of data-source changes
         self._thread = threading.Thread(target=self._run, daemon=True, name="ws-session")
@@ -54,7 +55,8 @@ class WsSession:
             from bokeh.events import DocumentReady
             from bokeh.models import ColumnDataSource
             self.session = s = pull_session(url=self.url)
-            s._connection._socket._socket.protocol.set_nodelay(True)
+            with contextlib.suppress(AttributeError):  # bokeh.client internals
+                s._connection._socket._socket.protocol.set_nodelay(True)
             handle_patch = s._handle_patch
 
             def counted(message, handle_patch=handle_patch):
@@ -82,6 +84,7 @@ class WsSession:
         def cb(_attr, _old, _new):
             with self._lock:
                 self._changes.append((time.perf_counter(), sid))
+                self._lock.notify_all()
         return cb
 
     def _call(self, fn, timeout: float = 10.0):
@@ -142,14 +145,23 @@ class WsSession:
         """Wait until ``n_sources`` distinct sources changed (or, with ``quiet``, until no change
         for ``quiet`` s after the first); returns the changes. Raises ``TimeoutError``."""
         deadline = time.perf_counter() + timeout
-        while time.perf_counter() < deadline:
-            ch = self.changes()
-            if quiet is not None:
-                if ch and time.perf_counter() - ch[-1][0] > quiet:
-                    return ch
-            elif len({sid for _, sid in ch}) >= n_sources:
-                return ch
-            time.sleep(0.002)
+        with self._lock:  # woken by every change (no busy polling on the server's cores)
+            while True:
+                now = time.perf_counter()
+                ch = self._changes
+                if quiet is not None:
+                    if ch and now - ch[-1][0] > quiet:
+                        return list(ch)
+                elif len({sid for _, sid in ch}) >= n_sources:
+                    return list(ch)
+                if now >= deadline:
+                    break
+                wait = deadline - now
+                if quiet is not None and ch:
+                    wait = min(wait, quiet - (now - ch[-1][0]) + 1e-3)
+                elif quiet is not None:
+                    wait = min(wait, 0.05)
+                self._lock.wait(max(wait, 1e-3))
         raise TimeoutError(f"{len({sid for _, sid in self.changes()})} of {n_sources} sources changed "
                            f"within {timeout:g} s")
 
