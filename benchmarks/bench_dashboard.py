@@ -77,12 +77,13 @@ def free_port() -> int:
 class Server:
     """``panel serve`` in a subprocess; collects the app's timing lines from its log."""
 
-    def __init__(self, port: int, warm: bool = False):
+    def __init__(self, port: int, warm: bool = False, extra=()):
         self.port = port
         env = dict(os.environ, RAILNOISE_TIMING_LOG="1", PYTHONUNBUFFERED="1")
         cmd = [sys.executable, "-m", "panel", "serve", "railnoise_app/app.py", "--port", str(port),
                "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}",
-               "--liveness", "--setup", "railnoise_app/serve_setup.py"] + (["--warm"] if warm else [])
+               "--liveness", "--setup", "railnoise_app/serve_setup.py",
+               *(["--warm"] if warm else []), *extra]
         self.t_start = time.perf_counter()
         self.proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                                      stderr=subprocess.STDOUT, text=True, start_new_session=True)
@@ -124,6 +125,11 @@ class Server:
                 pass
             time.sleep(0.05)
         raise TimeoutError("panel serve did not become ready")
+
+    def gc_pauses_since(self, t0: float, t1: float = float("inf")) -> list[float]:
+        """Garbage-collection pauses (ms) the app logged in [t0, t1) (``RAILNOISE_GC`` lines)."""
+        with self._lock:
+            return [d["pause_ms"] for t, d in self.gc_log if t0 <= t < t1]
 
     def timings_since(self, t0: float, view: str) -> list[dict]:
         with self._lock:

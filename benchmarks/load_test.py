@@ -38,7 +38,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(1, str(Path(__file__).resolve().parents[1]))
 from _util import machine, table  # noqa: E402
-from bench_dashboard import CHROMIUM, CHROMIUM_ARGS, INSTRUMENT, ROOT, Server, free_port  # noqa: E402
+from bench_dashboard import CHROMIUM, CHROMIUM_ARGS, INSTRUMENT, Server, free_port  # noqa: E402
 
 #: the serving recipe of the README: session expiry after 5 s unused, checked every second
 SERVE_FLAGS = ["--check-unused-sessions", "1000", "--unused-session-lifetime", "5000"]
@@ -48,23 +48,7 @@ class LoadServer(Server):
     """``panel serve`` as in bench_dashboard, plus the README's session-expiry settings."""
 
     def __init__(self, port: int, extra=()):
-        import os
-        import subprocess
-        self.port = port
-        env = dict(os.environ, PYTHONUNBUFFERED="1", RAILNOISE_TIMING_LOG="1")
-        cmd = [sys.executable, "-m", "panel", "serve", "railnoise_app/app.py", "--port", str(port),
-               "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}",
-               "--liveness", "--setup", "railnoise_app/serve_setup.py", *SERVE_FLAGS, *extra]
-        self.t_start = time.perf_counter()
-        self.proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
-                                     stderr=subprocess.STDOUT, text=True, start_new_session=True)
-        self.timings, self.gc_log, self.log, self._lock = [], [], [], threading.Lock()
-        threading.Thread(target=self._read, daemon=True).start()
-
-    def gc_pauses_since(self, t0: float, t1: float = float("inf")) -> list[float]:
-        """Garbage-collection pauses (ms) the app logged in [t0, t1) (``RAILNOISE_GC`` lines)."""
-        with self._lock:
-            return [d["pause_ms"] for t, d in self.gc_log if t0 <= t < t1]
+        super().__init__(port, extra=[*SERVE_FLAGS, *extra])
 
 READY = """() => window.Bokeh && Bokeh.documents.length > 0 && Bokeh.documents[0].is_idle
   && [...Bokeh.documents[0].all_models].some(m => m.data != null && (m.data.has

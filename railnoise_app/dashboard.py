@@ -152,6 +152,7 @@ class Dashboard(pn.viewable.Viewer):
                                          radiation=self.radiation, speeds=self._study_speeds())
         self._applying_preset = False
         self._views_tabs = None
+        self._initial_tab = 0  # the view tab shown first (sync_url: the URL's ``view.tab``)
         self._url_bad: set = set()
         # watchers only between this session's objects (nothing global refers to them)
         self._own_watchers = [
@@ -753,7 +754,7 @@ class Dashboard(pn.viewable.Viewer):
                                   self._study_tab)
             self._tab_holders = [pn.Column(sizing_mode="stretch_width") for _ in VIEW_TABS]
             views = pn.Tabs(*zip(VIEW_TABS, self._tab_holders), sizing_mode="stretch_width",
-                            dynamic=True, active=getattr(self, "_initial_tab", 0))
+                            dynamic=True, active=self._initial_tab)
             self._views_tabs = views
             views.param.watch(self._on_tab, "active")
             self._on_tab()

@@ -21,57 +21,14 @@ if "bokeh" not in hv.Store.renderers:  # register the Bokeh backend's options (n
     import holoviews.plotting.bokeh  # noqa: F401
     hv.Store.set_current_backend("bokeh")
 
+from .live import publish  # noqa: E402  (document updates in one websocket message)
+
 __all__ = ["dim", "ModelWatcher", "ReceptanceView", "InteractionView", "TIMING_ENV"]
 
 #: When this environment variable is set (to anything but "" or "0"), every refresh prints one
 #: line ``RAILNOISE_TIMING {"view": ..., "compute_ms": ..., "refresh_ms": ...}`` to stderr (read
 #: by ``benchmarks/bench_dashboard.py`` from the ``panel serve`` log).
 TIMING_ENV = "RAILNOISE_TIMING_LOG"
-
-
-def _document_batch():
-    """``pn.io.hold()`` on the current session's document (no-op without one).
-
-    No ``freeze=True``: a freeze always ends with a walk over the whole document's model graph
-    (~40 ms here), and the live figures only change data, never the graph.
-    """
-    import panel as pn  # the view layer is Panel's; the model/physics layers never import it
-    if pn.state.curdoc is None:
-        return contextlib.nullcontext()
-    return pn.io.hold()
-
-
-def _publish(fn) -> bool:
-    """Run ``fn`` (which changes plot data) so its document events leave as ONE message.
-
-    Called on the session's event-loop thread (or outside a server): ``fn`` runs now inside
-    :func:`_document_batch`. Called from a worker thread of ``panel serve --num-threads N``:
-    Panel's hold would hand the events to Bokeh one by one (one websocket message per data
-    source), so ``fn`` is scheduled on the event loop instead and runs there under Panel's
-    ``unlocked()``, which writes all its events in one message. Returns True if deferred.
-    """
-    import panel as pn
-    doc = pn.state.curdoc
-    unblocked = getattr(pn.state, "_unblocked", None)
-    session = getattr(doc, "session_context", None) if doc is not None else None
-    if session is not None and getattr(session, "destroyed", False):
-        return False  # the session ended while this computed: nobody to show it to
-    if session is None or unblocked is None or unblocked(doc) or not pn.state.loaded:
-        with _document_batch():
-            fn()
-        return False
-    from panel.io.state import set_curdoc
-
-    def on_loop():
-        if getattr(doc.session_context, "destroyed", True):
-            return
-        with set_curdoc(doc), pn.io.unlocked():
-            fn()
-    try:
-        doc.add_next_tick_callback(on_loop)
-    except (RuntimeError, AttributeError):  # document torn down meanwhile
-        return False
-    return True
 
 
 def dim(name: str, label: str) -> hv.Dimension:
@@ -162,7 +119,7 @@ class ModelWatcher(param.Parameterized):
             # computed on demand by a plot callback while inactive: let revision followers
             # (warnings, other panes) catch up
             self._lazy = False
-            _publish(lambda: setattr(self, "revision", self.revision + 1))
+            publish(lambda: setattr(self, "revision", self.revision + 1))
 
     def refresh(self):
         """Recompute now; on ``ValueError`` keep the previous result and set ``error``.
@@ -170,7 +127,7 @@ class ModelWatcher(param.Parameterized):
         Served with worker threads, two refreshes of one view may overlap: each takes a
         sequence number and only the newest one publishes (an older compute finishing last
         never replaces a newer result). The result is stored and ``revision`` bumped in one
-        step (:func:`_publish`), so a figure update never mixes two results.
+        step (:func:`.live.publish`), so a figure update never mixes two results.
         """
         self._stale = self._lazy = False
         with self._seq_lock:
@@ -201,7 +158,7 @@ class ModelWatcher(param.Parameterized):
                 print("RAILNOISE_TIMING {\"view\": \"%s\", \"n\": %d, \"compute_ms\": %.2f, \"refresh_ms\": %.2f}"
                       % (type(self).__name__, self.n_refreshes, 1e3 * t_compute,
                          1e3 * self.last_refresh_s), file=sys.stderr, flush=True)
-        _publish(bump)
+        publish(bump)
 
     def close_figures(self) -> None:
         """Stop every live figure of this view from following it (e.g. its session ended)."""

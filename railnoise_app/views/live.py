@@ -8,8 +8,8 @@ arrays to its ``ColumnDataSource``\\ s (a few hundred µs each); axis ranges fol
 the browser (``DataRange1d``). The views keep their HoloViews elements for notebooks; both are
 fed by the same ``*_data`` methods.
 
-Only the view layer imports this module; it imports Panel lazily (for the document hold) and
-the physics never imports either.
+Only the view layer imports this module; it imports Panel lazily (for the document hold,
+:func:`document_batch` / :func:`publish`) and the physics never imports either.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ from bokeh.models import (ColumnDataSource, CustomJSHover, DataRange1d, HoverToo
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
-__all__ = ["LiveFigure", "new_figure", "add_line", "add_hover", "vspan", "place_legend",
+__all__ = ["LiveFigure", "publish", "document_batch", "new_figure", "add_line", "add_hover", "vspan", "place_legend",
            "log10_hover_formatter", "PALETTE", "plot_array"]
 
 #: Line colours, in order (HoloViews' default cycle is the same Category10).
@@ -67,11 +67,12 @@ def new_figure(title: str, x_label: str, y_label: str, *, x_log: bool = False,
 
 
 def add_line(fig, source: ColumnDataSource, x: str, y: str, label: str | None, i: int = 0, **kw):
-    """A line glyph of ``source[x], source[y]`` in palette colour ``i`` (legend entry ``label``)."""
+    """A line glyph of ``source[x], source[y]`` in palette colour ``i``; ``label`` is its legend
+    entry and renderer name (``$name`` in a hover)."""
     style = dict(line_width=2, color=PALETTE[i % len(PALETTE)])
     style.update(kw)
     if label is not None:
-        style["legend_label"] = label
+        style.update(legend_label=label, name=label)
     return fig.line(x, y, source=source, **style)
 
 
@@ -103,12 +104,49 @@ def place_legend(fig, location: str = "top_right") -> None:
         legend.background_fill_alpha = 0.7
 
 
-def _document_hold(doc):
-    """Panel's event hold on ``doc`` (one websocket message; safe from worker threads)."""
-    if doc is None:
+def document_batch():
+    """``pn.io.hold()`` on the current session's document (no-op without one).
+
+    No ``freeze=True``: a freeze always ends with a walk over the whole document's model graph
+    (~40 ms here), and the live figures only change data, never the graph.
+    """
+    import panel as pn  # the view layer is Panel's; the model/physics layers never import it
+    if pn.state.curdoc is None:
         return contextlib.nullcontext()
-    import panel as pn  # view layer only
-    return pn.io.hold(doc)
+    return pn.io.hold()
+
+
+def publish(fn) -> bool:
+    """Run ``fn`` (which changes plot data) so its document events leave as ONE message.
+
+    Called on the session's event-loop thread (or outside a server): ``fn`` runs now inside
+    :func:`document_batch`. Called from a worker thread of ``panel serve --num-threads N``:
+    Panel's hold would hand the events to Bokeh one by one (one websocket message per data
+    source), so ``fn`` is scheduled on the event loop instead and runs there under Panel's
+    ``unlocked()``, which writes all its events in one message. Returns True if deferred.
+    """
+    import panel as pn
+    doc = pn.state.curdoc
+    unblocked = getattr(pn.state, "_unblocked", None)
+    session = getattr(doc, "session_context", None) if doc is not None else None
+    if session is not None and getattr(session, "destroyed", False):
+        return False  # the session ended while this computed: nobody to show it to
+    if session is None or unblocked is None or unblocked(doc) or not pn.state.loaded:
+        with document_batch():
+            fn()
+        return False
+    from panel.io.state import set_curdoc
+
+    def on_loop():
+        if getattr(doc.session_context, "destroyed", True):
+            return
+        with set_curdoc(doc), pn.io.unlocked():
+            fn()
+    try:
+        doc.add_next_tick_callback(on_loop)
+    except (RuntimeError, AttributeError):  # document torn down meanwhile
+        return False
+    return True
 
 
 class LiveFigure:
@@ -129,8 +167,8 @@ class LiveFigure:
     -----
     The update runs at once on construction if the view already has a result (a view that
     has not computed yet is not made to: it fills the figure with its first ``revision``), and
-    then synchronously inside the watcher, i.e. inside the view's document hold in
-    :meth:`ModelWatcher.refresh`, so all figures of a view go out in one message. A failing
+    then through :func:`publish` (inside the view's own :func:`publish` of a refresh), so all
+    figures of a view go out in one message. A failing
     update leaves the previous data in place (the view reports its own errors).
     """
 
@@ -150,16 +188,14 @@ class LiveFigure:
 
     def update(self) -> None:
         """Refill the figure's data from the view now (``ValueError``: keep the old data)."""
-        with _document_hold(self.figure.document):
-            try:
-                self._update()
-            except ValueError:
-                return
+        try:
+            self._update()
+        except ValueError:
+            return
         self.n_updates += 1
 
     def _on_change(self, *_events) -> None:
-        from . import _publish  # off the event loop (worker thread): run on the loop
-        _publish(self.update)
+        publish(self.update)  # one held message; from a worker thread, on the event loop
 
     def unwatch(self) -> None:
         """Stop following the view (the figure keeps its last data)."""

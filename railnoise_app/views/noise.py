@@ -113,8 +113,6 @@ class NoiseView(ModelWatcher):
                  for i, (src, c) in enumerate(zip(sources, COMPONENTS))]
         add_hover(fig, lines, [("Component", "$name"), (BAND.label, "@band_centre{0}"),
                                (POWER.label, "@sound_power{0.0}")])
-        for line, c in zip(lines, COMPONENTS):
-            line.name = c.capitalize()
         place_legend(fig, "bottom_right")
 
         def update():
@@ -129,8 +127,6 @@ class NoiseView(ModelWatcher):
         names = ("Equivalent roughness (Eq. 5)", "Input roughness (filtered)")
         sources = [ColumnDataSource({BAND.name: [], ROUGH.name: []}) for _ in names]
         lines = [add_line(fig, src, BAND.name, ROUGH.name, n, i) for i, (src, n) in enumerate(zip(sources, names))]
-        for line, n in zip(lines, names):
-            line.name = n
         add_hover(fig, lines, [("Curve", "$name"), (BAND.label, "@band_centre{0}"),
                                (ROUGH.label, "@roughness_level{0.0}")])
         place_legend(fig, "bottom_left")
