@@ -1,0 +1,64 @@
+"""The Noise page: sound power by component and the dB(A) totals."""
+from __future__ import annotations
+
+import panel as pn
+
+from ..text import text_alert
+from ..widgets import reset_params
+from .base import Page, warnings_alert, _bokeh, _simulation_controls, _roughness_controls
+
+__all__ = ["NoisePage"]
+
+
+class NoisePage(Page):
+    """Sound power of wheel, rail and sleepers and the dB(A) totals; radiation controls."""
+
+    title = "Noise"
+
+    def __init__(self, scenario, noise_view, hold=None, **params):
+        super().__init__(scenario, hold, **params)
+        self.noise_view = noise_view
+
+    @property
+    def views(self) -> tuple:
+        return (self.noise_view,)
+
+    def numbers(self, _rev=None) -> dict:
+        """The dB(A) values the page shows (NaN until its first computation)."""
+        keys = ("total_dba", "wheel_dba", "rail_dba", "sleeper_dba", "difference_dba")
+        if self.noise_view._result is None:
+            return dict.fromkeys(keys, float("nan"))
+        t = self.noise_view.totals()
+        return {k: float(t[k]) for k in keys}
+
+    def _build_controls(self):
+        radiation = self.scenario.radiation
+        rad = pn.Param(
+            radiation, show_name=False, parameters=["wheel_model", "rail_model"],
+            widgets={"wheel_model": {"type": pn.widgets.RadioButtonGroup, "name": "Wheel model"},
+                     "rail_model": {"type": pn.widgets.Select, "name": "Rail radiation model"}})
+        reset = pn.widgets.Button(label="Reset radiation", color="warning")
+        reset.on_click(lambda *_: reset_params(radiation))
+        return pn.Column("### Radiation", rad, reset, "### Simulation",
+                         _simulation_controls(self.scenario), "### Roughness",
+                         _roughness_controls(self.scenario))
+
+    def _build(self):
+        nv = self.noise_view
+        numbers = pn.bind(self.numbers, nv.param.revision)
+        size = dict(font_size="30pt", title_size="11pt")
+
+        def number(key, title, fmt="{value:.1f} dB(A)"):
+            return pn.indicators.Number(
+                name=title, value=pn.bind(lambda d, k=key: d[k], numbers), format=fmt,
+                css_classes=[f"rn-{key.replace('_', '-')}"], **size)
+        row = pn.FlexBox(number("total_dba", "Total sound power, re 1 pW"),
+                         number("wheel_dba", "Wheel"), number("rail_dba", "Rail"),
+                         number("sleeper_dba", "Sleepers"),
+                         number("difference_dba", "Moving wheel − moving irregularity",
+                                "{value:+.1f} dB(A)"))
+        p = nv.figures()
+        return pn.Column(text_alert(nv.param.error, "danger"),
+                         warnings_alert(nv, lambda r: tuple(r.warnings)), row,
+                         _bokeh(p["power"], 300), _bokeh(p["roughness"], 300),
+                         sizing_mode="stretch_width")
