@@ -35,12 +35,20 @@ def main():
     m = fe.wheel_fe_modes(sec, contact_z=0.015)
     f = np.geomspace(20, 6000, 512)
     rec, _ = timeit(lambda: fe.contact_receptance(m, f), repeat=20)
+    # a new contact offset: before issue 12's fast path this was a whole FE solve (the cache
+    # was keyed on the contact); now only the shapes are interpolated at the new point
+    offsets = iter(np.linspace(-0.02, 0.04, 1000))
+    move, _ = timeit(lambda: fe.wheel_fe_modes(sec, contact_z=float(next(offsets))), repeat=20)
+    full, _ = timeit(lambda: fe._compute(sec, mat, 0.008, 10, 6000.0, "hub_clamped", 0.02),
+                     repeat=3, warmup=0)
     print(f"Machine: {machine()}")
     table(rows, ["FE wheel, n = 0…10, f ≤ 6 kHz", "elements", "dofs", "mesh [ms]", "assembly [ms]",
                  "whole FE median [s]", "min [s]", "modes"])
     print()
     table([["cached result (same section and parameters)", f"{hit * 1e6:.1f} µs"],
-           ["contact receptance 3×3, 512 frequencies", f"{rec * 1e3:.1f} ms"]],
+           ["contact receptance 3×3, 512 frequencies", f"{rec * 1e3:.1f} ms"],
+           ["new contact offset (cached FE, shapes re-interpolated)", f"{move * 1e3:.2f} ms"],
+           ["new contact offset before the fast path (whole FE solve)", f"{full:.2f} s"]],
           ["step", "median"])
 
 

@@ -3,14 +3,17 @@
 Importing this module builds nothing heavy unless it runs under ``panel serve`` (or as
 ``__main__``); each served session gets its own :class:`~railnoise_app.dashboard.Dashboard`.
 Served, the dashboard sits in a FastListTemplate (light/dark theme toggle) and its configuration
-is mirrored in the URL query (``?support.pad_stiffness=4e8&simulation.speed=40``...).
+is mirrored in the URL query (``?support.pad_stiffness=4e8&simulation.speed=40``...). A session's
+document is built with its Bokeh model index frozen (:func:`~railnoise_app.serving.frozen_models`:
+one re-index per new session instead of one per root); ``benchmarks/bench_session.py`` measures
+what a new session costs the server.
 """
 from __future__ import annotations
 
 import panel as pn
 
 from railnoise_app.dashboard import Dashboard
-from railnoise_app.serving import configure_gc
+from railnoise_app.serving import configure_gc, frozen_models
 
 __all__ = ["Dashboard", "create_app"]
 
@@ -43,8 +46,14 @@ def create_app(template: bool | None = None, sync_url: bool | None = None):
     return dash.template() if (template if template is not None else served) else dash
 
 
-if pn.state.served or __name__ == "__main__":
+#: ``panel serve`` runs this file as a module named ``bokeh_app_<id>``: the test ``pn.state.served``
+#: makes, without its ``inspect.stack()`` (which reads the source of every frame: ~0.03 s of
+#: server CPU per new session)
+SERVED = __name__.startswith("bokeh_app_")
+
+if SERVED or __name__ == "__main__":
     # once per process; without `--setup railnoise_app/serve_setup.py` (which freezes the
     # import-time objects before any session exists) only the thresholds are set here
     configure_gc(freeze=False)
-    create_app().servable(title="railnoise")
+    with frozen_models(pn.state.curdoc):  # one walk over the document's models, not one per root
+        create_app().servable(title="railnoise")

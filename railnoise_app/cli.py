@@ -1,4 +1,5 @@
-"""``railnoise`` command line: config, receptance (and later simulate, noise, serve, sweep).
+"""``railnoise`` command line: config, receptance, simulate, noise, passby, sweep, serve,
+auralise, wheel-modes.
 
 Machine output (``--format json``) is a public contract: keys are only ever added.
 Errors are one ``railnoise: error: ...`` line on stderr (exit status 2); warnings (inputs inside
@@ -16,6 +17,7 @@ import numpy as np
 from .config import default_config, load_config_file, parse_set
 from .models.base import ConfigError
 from .models.scenario import Scenario
+from .physics.bands import band_label
 
 __all__ = ["main", "build_parser"]
 
@@ -62,6 +64,8 @@ RECEPTANCE_F_RANGE_HZ = (1.0, 20000.0)
 MAX_RECEPTANCE_FREQUENCIES = 20000
 MAX_RECEPTANCE_POSITIONS = 1000
 MAX_RECEPTANCE_POINTS = 1_000_000
+#: Rows of the ``railnoise receptance`` table (more frequencies are subsampled, with a note)
+RECEPTANCE_TABLE_ROWS = 25
 
 
 def _warn(warnings) -> None:
@@ -103,11 +107,14 @@ def cmd_receptance(args) -> int:
         print(json.dumps(res.to_dict()))
         return 0
     # readable table: a subset of frequencies
+    idx = np.unique(np.linspace(0, len(f) - 1, min(len(f), RECEPTANCE_TABLE_ROWS)).astype(int))
+    if idx.size < len(f):
+        print(f"railnoise: note: the table shows {idx.size} of the {len(f)} frequencies "
+              "(evenly spaced in log f); --format json gives all of them", file=sys.stderr)
     hdr = "f [Hz]".rjust(10) + "".join(f"|a| x={x:.3f} m [dB re 1 m/N]".rjust(30) for x in res.position_m)
     if args.decay_rate:
         hdr += "DR Bloch [dB/m]".rjust(17) + "DR EN15461 [dB/m]".rjust(19)
     print(hdr)
-    idx = np.unique(np.linspace(0, len(f) - 1, min(len(f), 25)).astype(int))
     mag = res.magnitude_db
     for j in idx:
         row = f"{f[j]:10.1f}" + "".join(f"{mag[i, j]:30.2f}" for i in range(len(res.position_m)))
@@ -150,7 +157,7 @@ def cmd_simulate(args) -> int:
         print(f"line {n}·V/d = {n * res.sleeper_passing_hz:8.2f} Hz: {res.line_amplitude(n * res.sleeper_passing_hz):10.1f} N")
     print("band [Hz]  force level [dB re 1 N]")
     for fc, L in zip(bl.bands.nominal_hz, bl.level_db):
-        print(f"{fc:9.0f}  {L:8.1f}" if np.isfinite(L) else f"{fc:9.0f}       -")
+        print(f"{band_label(fc):>9}  {L:8.1f}" if np.isfinite(L) else f"{band_label(fc):>9}       -")
     return 0
 
 
@@ -257,7 +264,8 @@ def cmd_passby(args) -> int:
     print("TEL by component [dB(A)]: " + ", ".join(f"{k} {v:.1f}" for k, v in res.component_tel_db.items()))
     print("band [Hz]  L_eq,Tp [dB]  decay rate [dB/m]")
     for fc, L, dr in zip(res.band_centre_hz, res.receiver_band_level_db, res.decay_rate_db_per_m):
-        print(f"{fc:9.0f}  {L:12.1f}  {dr:17.2f}" if np.isfinite(L) else f"{fc:9.0f}             -  {dr:17.2f}")
+        lab = band_label(fc)
+        print(f"{lab:>9}  {L:12.1f}  {dr:17.2f}" if np.isfinite(L) else f"{lab:>9}             -  {dr:17.2f}")
     return 0
 
 
@@ -316,17 +324,49 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"railnoise: error: {message}\n")
 
 
+def _examples(*lines: str) -> str:
+    """An ``--help`` epilog: the example command lines, one per line."""
+    return "examples:\n" + "\n".join(f"  {ln}" for ln in lines)
+
+
+def _subcommand(sub, name: str, help: str, description: str, examples: tuple[str, ...]):
+    """A subcommand parser whose ``--help`` shows its description and example command lines."""
+    return sub.add_parser(name, help=help, description=description, epilog=_examples(*examples),
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with all subcommands."""
-    p = _Parser(prog="railnoise", description="Railway rolling noise workbench (wheel/track parametric excitation)")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = _Parser(prog="railnoise",
+                description="Railway rolling noise workbench (wheel/track parametric excitation).\n"
+                            "Every computing command takes --config FILE.json, repeated --set "
+                            "OBJECT.NAME=VALUE\nand --format table|json; bad input is one "
+                            "'railnoise: error: ...' line, exit status 2.",
+                epilog=_examples("railnoise config > default.json",
+                                 "railnoise noise --speeds 36 60",
+                                 "railnoise wheel-modes --format json",
+                                 "railnoise serve",
+                                 "railnoise COMMAND --help      (options and examples of a command)"),
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND",
+                           help="one of the commands below")
 
-    c = sub.add_parser("config", help="print the full (default) configuration as JSON")
+    c = _subcommand(sub, "config", "print the full (default) configuration as JSON",
+                    "Print the configuration as JSON: one object per model object (rail, support, "
+                    "wheel, ...),\nthe shape --config FILE.json accepts (any subset of keys).",
+                    ("railnoise config > default.json",
+                     "railnoise config --set support.pad_stiffness=120e6 --config mine.json"))
     c.add_argument("--config", metavar="FILE.json", help="start from this configuration")
-    c.add_argument("--set", action="append", default=[], metavar="OBJECT.NAME=VALUE")
+    c.add_argument("--set", action="append", default=[], metavar="OBJECT.NAME=VALUE",
+                   help="override one parameter, e.g. support.pad_stiffness=120e6 (repeatable)")
     c.set_defaults(func=cmd_config)
 
-    r = sub.add_parser("receptance", help="point receptance of the periodic track")
+    r = _subcommand(sub, "receptance", "point receptance of the periodic track",
+                    "Point receptance (m/N) of the infinite periodic track at force positions in a "
+                    "sleeper bay,\noptionally with the decay rate (dB/m). The table shows at most "
+                    f"{RECEPTANCE_TABLE_ROWS} frequencies;\n--format json gives all of them.",
+                    ("railnoise receptance --positions 0 0.3 --fmin 50 --fmax 3000 --n 200",
+                     "railnoise receptance --decay-rate --format json > receptance.json"))
     _add_common(r)
     r.add_argument("--positions", type=float, nargs="+", metavar="X",
                    help="force positions in the bay, 0 … d m (0 above a sleeper); default 0 and d/2; "
@@ -336,22 +376,38 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--fmax", type=float, default=5000.0, help="highest frequency, Hz (default 5000; "
                    f"{RECEPTANCE_F_RANGE_HZ[0]:g} … {RECEPTANCE_F_RANGE_HZ[1]:g})")
     r.add_argument("--n", type=int, default=400, help="number of log-spaced frequencies (default 400; at most "
-                   f"{MAX_RECEPTANCE_FREQUENCIES}, and positions × n ≤ {MAX_RECEPTANCE_POINTS})")
+                   f"{MAX_RECEPTANCE_FREQUENCIES}, and positions × n ≤ {MAX_RECEPTANCE_POINTS}; the "
+                   f"table shows {RECEPTANCE_TABLE_ROWS} of them)")
     r.add_argument("--decay-rate", action="store_true", help="add the track decay rate, dB/m")
     r.set_defaults(func=cmd_receptance)
 
-    s = sub.add_parser("simulate", help="wheel/track interaction in the time domain")
+    s = _subcommand(sub, "simulate", "wheel/track interaction in the time domain",
+                    "Simulate the wheel rolling on the track (contact force, displacements) in the "
+                    "time domain:\nparametric excitation by the sleepers, roughness, or both.",
+                    ("railnoise simulate --speed 36 --excitation parametric",
+                     "railnoise simulate --model reference --duration 0.5 --format json --max-points 2000"))
     _add_common(s)
     s.add_argument("--speed", type=float, help="train speed, m/s (overrides simulation.speed)")
-    s.add_argument("--excitation", choices=("parametric", "roughness", "both"))
-    s.add_argument("--model", choices=("equivalent", "reference", "irregularity"))
+    s.add_argument("--excitation", choices=("parametric", "roughness", "both"),
+                   help="parametric = the sleepers' varying track stiffness only, roughness = "
+                        "roughness only, both (overrides simulation.excitation)")
+    s.add_argument("--model", choices=("equivalent", "reference", "irregularity"),
+                   help="equivalent = moving wheel on the equivalent time-varying track, reference = "
+                        "moving Green's function of the exact periodic track, irregularity = moving "
+                        "irregularity under a stationary wheel (overrides simulation.model)")
     s.add_argument("--duration", type=float, help="simulated time, s")
     s.add_argument("--dt", type=float, help="largest time step, s")
     s.add_argument("--max-points", type=int, default=None,
                    help="decimate the JSON time histories to at most this many points (≥ 1)")
     s.set_defaults(func=cmd_simulate)
 
-    nz = sub.add_parser("noise", help="rolling noise vs speed (seed Fig. 8): three cases")
+    nz = _subcommand(sub, "noise", "rolling noise vs speed (seed Fig. 8): three cases",
+                     "A-weighted sound power per wheel/rail contact against speed for the three "
+                     "cases (parametric,\nroughness = moving irregularity, roughness+parametric = "
+                     "moving wheel), optionally over\nseveral roughness realisations.",
+                     ("railnoise noise --speeds 36 60",
+                      "railnoise noise --seeds 1 2 3 --format json > noise.json",
+                      "railnoise noise --set radiation.wheel_model=fe"))
     _add_common(nz)
     nz.add_argument("--speeds", type=float, nargs="+", metavar="V", help="speeds, m/s (default 12 24 36 48 60)")
     nz.add_argument("--cases", nargs="+", choices=("parametric", "roughness", "roughness+parametric"),
@@ -362,8 +418,12 @@ def build_parser() -> argparse.ArgumentParser:
                          "each total and of the difference (default: roughness.seed only)")
     nz.set_defaults(func=cmd_noise)
 
-    pb = sub.add_parser("passby", help="train pass-by at a wayside receiver: L_AF(t), L_pAeq,Tp, TEL, "
-                                       "L_pAFmax, SEL")
+    pb = _subcommand(sub, "passby", "train pass-by at a wayside receiver: L_AF(t), L_pAeq,Tp, TEL, "
+                                    "L_pAFmax, SEL",
+                     "A train pass-by at a wayside receiver: L_AF(t), L_pAeq,Tp, TEL, L_pAFmax, SEL "
+                     "and the\nreceiver's one-third-octave spectrum.",
+                     ("railnoise passby --speed 36 --distance 7.5 --height 1.2",
+                      "railnoise passby --case roughness --vehicles 4 --format json"))
     _add_common(pb)
     pb.add_argument("--speed", type=float, help="train speed, m/s (overrides simulation.speed)")
     pb.add_argument("--vehicles", type=int, help="number of vehicles (overrides vehicle.n_vehicles)")
@@ -375,7 +435,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="noise case of the sources (default: the configured simulation)")
     pb.set_defaults(func=cmd_passby)
 
-    sv = sub.add_parser("serve", help="start the dashboard (panel serve railnoise_app/app.py)")
+    sv = _subcommand(sub, "serve", "start the dashboard (panel serve railnoise_app/app.py)",
+                     "Start the dashboard server (this process becomes it) and print the URL to "
+                     "open.",
+                     ("railnoise serve", "railnoise serve --address 0.0.0.0 --port 5006   (a class "
+                                         "on the network)"))
     sv.add_argument("--port", type=int, default=5006, help="port (default 5006)")
     sv.add_argument("--address", default="127.0.0.1",
                     help="address to listen on (default 127.0.0.1: this machine only; "
@@ -384,7 +448,13 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("--show", action="store_true", help="open a browser")
     sv.set_defaults(func=cmd_serve)
 
-    w = sub.add_parser("sweep", help="parameter study on Dask, written incrementally (resumable)")
+    w = _subcommand(sub, "sweep", "parameter study on Dask, written incrementally (resumable)",
+                    "A grid of cases (speeds × seeds × --vary axes), each computed independently on "
+                    "Dask; one CSV\nrow per finished case, so a killed sweep restarted with the "
+                    "same arguments loses nothing.",
+                    ("railnoise sweep --speeds 12 36 60 --seeds 1 2 3 "
+                     "--vary support.pad_stiffness=120e6,350e6 --output sweep.csv",
+                     "railnoise sweep --speeds 36 --serial --quiet --output one.csv"))
     _add_common(w)
     w.add_argument("--speeds", type=float, nargs="+", metavar="V", help="speeds, m/s")
     w.add_argument("--seeds", type=int, nargs="+", metavar="S",
@@ -443,13 +513,18 @@ def cmd_auralise(args) -> int:
           f"T_p = {res.pass_by_time_s:.2f} s)")
     print("band [Hz]  L_eq [dB]")
     for fc, L in zip(res.band_centre_hz, res.receiver_band_level_db):
-        print(f"{fc:9.0f}  {L:9.1f}" if np.isfinite(L) else f"{fc:9.0f}          -")
+        print(f"{band_label(fc):>9}  {L:9.1f}" if np.isfinite(L) else f"{band_label(fc):>9}          -")
     return 0
 
 
 def _add_auralise_parser(sub) -> None:
-    au = sub.add_parser("auralise", help="hear a pass-by: a calibrated WAV file built from the simulated "
-                                         "contact force")
+    au = _subcommand(sub, "auralise", "hear a pass-by: a calibrated WAV file built from the simulated "
+                                      "contact force",
+                     "The pass-by as a calibrated WAV file (32-bit float) built from the simulated "
+                     "contact force:\nevery contact moved past the listener with Doppler and "
+                     "spreading.",
+                     ("railnoise auralise --speed 36 --output passby.wav",
+                      "railnoise auralise --excitation roughness --duration 5 --output rough.wav"))
     _add_common(au)
     au.add_argument("--speed", type=float, help="train speed, m/s (overrides simulation.speed)")
     au.add_argument("--excitation", choices=("both", "roughness", "parametric"), default="both",
@@ -471,9 +546,115 @@ def _add_auralise_parser(sub) -> None:
 _EXTRA_COMMANDS.append(_add_auralise_parser)
 
 
+#: Largest ``railnoise wheel-modes --section`` file, bytes (the limit of
+#: ``wheel_fe.section_custom_csv``, :func:`railnoise_app.physics.wheel_fe.parse_section_csv`).
+MAX_SECTION_FILE_BYTES = 100_000
+
+
+def _read_section_file(path: str) -> str:
+    """The text of a ``--section`` file: size-limited, UTF-8, not empty (else :class:`CLIError`)."""
+    from pathlib import Path
+
+    from .physics.textinput import checked_text
+    p = Path(path)
+    if not p.is_file():
+        raise CLIError(f"--section: {'is a directory' if p.is_dir() else 'file not found'}: {path}")
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(MAX_SECTION_FILE_BYTES + 1)  # never reads a huge file whole
+    except OSError as exc:
+        raise CLIError(f"--section: cannot read {path}: {exc.strerror or exc}") from None
+    return checked_text(data, source=f"--section {p.name}", max_bytes=MAX_SECTION_FILE_BYTES,
+                        error=CLIError, what="section CSV")
+
+
+def cmd_wheel_modes(args) -> int:
+    """``railnoise wheel-modes``: the FE wheel's modes and its receptance at the contact."""
+    from .physics.wheel_fe import available_sections
+    from .wheel_report import wheel_modes_report, wheel_modes_table
+    scenario = _scenario(args)
+    over = {}
+    if args.preset is not None:
+        presets = available_sections()
+        if args.preset not in presets:
+            raise CLIError(f"--preset must be one of {', '.join(presets)} (wheel_fe.section), "
+                           f"not {args.preset!r}; a section of your own: --section FILE.csv")
+        over["section"] = args.preset
+    if args.section is not None:
+        over["section"] = "custom"
+        over["section_custom_csv"] = _read_section_file(args.section)
+    if args.boundary is not None:
+        over["boundary"] = args.boundary
+    if args.nmax is not None:
+        lo, hi = scenario.wheel_fe.param["n_max"].bounds
+        if not lo <= args.nmax <= hi:
+            raise CLIError(f"--nmax must be between {lo} and {hi} (wheel_fe.n_max, nodal diameters), "
+                           f"got {args.nmax}")
+        over["n_max"] = args.nmax
+    if args.fmax is not None:
+        over["f_max"] = args.fmax
+    if over:
+        try:
+            scenario.apply_config({"wheel_fe": over})  # names the key and unit of a bad value
+        except ConfigError as exc:
+            if args.section is None:
+                raise
+            raise CLIError(f"--section {args.section}: {exc}") from None
+    report = wheel_modes_report(scenario.wheel_fe)
+    _warn(report["warnings"])
+    if args.format == "json":
+        print(json.dumps(report, allow_nan=False))
+        return 0
+    print(wheel_modes_table(report))
+    return 0
+
+
+def _add_wheel_modes_parser(sub) -> None:
+    from .physics.wheel_fe import BOUNDARIES, available_sections
+    wm = _subcommand(
+        sub, "wheel-modes", "modes of the axisymmetric FE wheel and its receptance at the contact",
+        "Natural frequencies, mode families, nodal circles, modal masses at the contact and damping "
+        "of the\naxisymmetric finite-element wheel (wheel_fe), and its vertical, lateral and cross "
+        "receptance at\nthe contact by one-third-octave band. A mode of order n >= 1 stands for "
+        "two (cos and sin nθ).\nThe FE takes 1-2 s, then it is cached in the process.",
+        ("railnoise wheel-modes",
+         "railnoise wheel-modes --preset wheel_840mm --format json > modes.json",
+         "railnoise wheel-modes --boundary free --nmax 2   (six rigid-body modes near 0 Hz)",
+         "railnoise wheel-modes --section my_wheel.section.csv --set wheel_fe.contact_offset=0.02"))
+    _add_common(wm)
+    src = wm.add_mutually_exclusive_group()
+    src.add_argument("--preset", metavar="NAME",
+                     help="shipped cross-section (sets wheel_fe.section): "
+                          + ", ".join(available_sections()))
+    src.add_argument("--section", metavar="FILE.csv",
+                     help="cross-section polygon of your own (sets wheel_fe.section=custom and "
+                          "wheel_fe.section_custom_csv): '# source: ...' line(s), header r_m,z_m, "
+                          f"one vertex per row in m, z = 0 the web plane; at most "
+                          f"{MAX_SECTION_FILE_BYTES // 1000} kB")
+    wm.add_argument("--boundary", choices=BOUNDARIES,
+                    help="hub_clamped = bore fixed (default), free = free body (verification: six "
+                         "rigid-body modes at 0 Hz); sets wheel_fe.boundary")
+    wm.add_argument("--nmax", type=int, metavar="N",
+                    help="highest circumferential order n, nodal diameters (wheel_fe.n_max, default 10)")
+    wm.add_argument("--fmax", type=float, metavar="HZ",
+                    help="highest natural frequency kept, Hz (wheel_fe.f_max, default 6000)")
+    wm.set_defaults(func=cmd_wheel_modes)
+
+
+_EXTRA_COMMANDS.append(_add_wheel_modes_parser)
+
+
 def main(argv=None) -> int:
-    """Entry point of the ``railnoise`` console script."""
+    """Entry point of the ``railnoise`` console script.
+
+    Bare ``railnoise`` prints the help (usage, commands, examples) on stderr and returns 2, the
+    status of every usage error; ``railnoise --help`` prints it on stdout (status 0).
+    """
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv:  # bare ``railnoise``: the usage and the commands, as a usage error (exit 2)
+        parser.print_help(sys.stderr)
+        return 2
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)

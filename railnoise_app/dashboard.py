@@ -3,7 +3,8 @@
 ``Dashboard()`` builds everything in ``__init__`` (never at import), so each Panel session gets
 its own :class:`~railnoise_app.models.scenario.Scenario`. The pages (:mod:`.views.pages`) own
 their controls and figures; the sidebar shows the chosen page's controls (one navigation: the
-view tabs) and the Files panel (exports, configuration); :class:`~.views.urlsync.UrlSync`
+view tabs) and the Files panel (exports, configuration); above the views, the guide and the
+figure preset buttons (:mod:`.views.guide`, :mod:`.views.figpresets`); :class:`~.views.urlsync.UrlSync`
 mirrors the configuration in the URL. ``Dashboard().servable()`` serves it; in a notebook
 display ``Dashboard()`` after ``pn.extension()``.
 """
@@ -17,10 +18,13 @@ import param
 
 from . import exports
 from .config import parse_config_upload
+from .dashexports import DashboardExports
 from .models.base import ConfigError
 from .models.scenario import Scenario
 from .views import InteractionView, ReceptanceView
 from .views.exportbuttons import export_buttons
+from .views.figpresets import apply_figure_preset, preset_buttons
+from .views.guide import guide_card
 from .views.listen import ListenView
 from .views.noise import NoiseView
 from .views.pages import (CUSTOM_PRESET, UI_MODELS, FilesPanel, InteractionPage, ListenPage, NoisePage,
@@ -29,7 +33,8 @@ from .views.passby import PassbyView
 from .views.study import SpeedStudyView
 from .views.wheel import WheelView
 from .views.text import text_alert
-from .views.urlsync import URL_EXCLUDED, UrlSync
+from .views.urlsync import URL_EXCLUDED, UrlSync, study_view_state
+from .views.presenter import presenter_toggle
 from .views.widgets import OfflineFast
 
 __all__ = ["Dashboard", "json_safe", "URL_EXCLUDED", "LIVE_DASHBOARDS", "VIEW_TABS",
@@ -47,7 +52,7 @@ VIEW_TABS = ("Receptance", "Interaction", "Noise", "Speed study", "Wheel", "Pass
 URL_VIEW_FREQUENCY = "view.frequency"
 
 
-class Dashboard(pn.viewable.Viewer):
+class Dashboard(DashboardExports, pn.viewable.Viewer):
     """Railway rolling-noise dashboard (receptance, interaction, noise, speed-study, wheel,
     pass-by and listen pages)."""
 
@@ -77,11 +82,13 @@ class Dashboard(pn.viewable.Viewer):
         (self.track_page, self.interaction_page, self.noise_page, self.study_page,
          self.wheel_page, self.passby_page, self.listen_page) = self.pages
         self.files = FilesPanel(export_buttons(self), self.load_config)
-        self.url = UrlSync(sc, view_state=[(self.receptance_view, {"frequency": URL_VIEW_FREQUENCY})],
+        self.url = UrlSync(sc, view_state=[(self.receptance_view, {"frequency": URL_VIEW_FREQUENCY}),
+                                           study_view_state(self.study_page)],
                            tab_names=VIEW_TABS, hold=hold, check=self._ui_check)
         self._views_tabs = None
         self._initial_tab = 0  # the page shown first (sync_url: the URL's ``view.tab``)
         self._layout = None
+        self.guide = None  # the guide card (views/guide.py), built with the layout
         self._disposed = False
         LIVE_DASHBOARDS.add(self)
         doc = pn.state.curdoc
@@ -113,7 +120,7 @@ class Dashboard(pn.viewable.Viewer):
                     with contextlib.suppress(Exception):
                         self._layout._cleanup(entry[1])
                     pn.state._views.pop(ref, None)
-        self._layout = self._views_tabs = None
+        self._layout = self._views_tabs = self.guide = None
         LIVE_DASHBOARDS.discard(self)
 
     def model_views(self) -> tuple:
@@ -170,52 +177,10 @@ class Dashboard(pn.viewable.Viewer):
         files.config_status = f"Loaded {n} value(s) for {', '.join(cfg) or 'no objects'} from {source}."
         return True
 
-    # -- exports (strings; the Files panel's buttons wrap them: views/exportbuttons.py) ----
-    def export_config_json(self) -> str:
-        """The configuration as JSON (the ``railnoise config`` shape)."""
-        return exports.dumps(self.config())
-
-    def export_receptance_csv(self) -> str:
-        """The receptance map (positions in the bay × frequencies) as long-format CSV."""
-        return self.receptance_view.result["map"].to_csv()
-
-    def export_receptance_json(self) -> str:
-        """Receptance map, Fig. 1 curves and decay rates as JSON, with the configuration."""
-        res = self.receptance_view.result
-        fig1 = {**res["fig1"].to_dict(), "labels": list(self.receptance_view.fig1_positions())}
-        return exports.dumps({"configuration": self.config(), "map": res["map"].to_dict(),
-                              "fig1": fig1, "units": res["map"].units})
-
-    def export_interaction_csv(self) -> str:
-        """Time histories (full resolution) of the current interaction run as CSV."""
-        return self.interaction_view.result.to_csv()
-
-    def export_band_levels_csv(self) -> str:
-        """One-third-octave contact-force band levels (dB re 1 N) as CSV; empty = no level."""
-        return self.interaction_view.result.band_levels_csv()
-
-    def export_interaction_json(self) -> str:
-        """The interaction run (time histories, spectrum, band levels, warnings) as JSON."""
-        return exports.dumps({**self.interaction_view.result.to_dict(),
-                              "configuration": self.config()})
-
-    def export_noise_json(self) -> str:
-        """Sound power by component, equivalent roughness and dB(A) totals as JSON."""
-        units = {"sound_power": "dB re 1 pW", "totals": "dB(A) re 1 pW",
-                 "roughness": "dB re 1 µm", "frequency": "Hz"}
-        return exports.dumps({**self.noise_view.to_dict(), "totals_dba": self.noise_view.totals(),
-                              "units": units, "configuration": self.config()})
-
-    def export_passby_json(self) -> str:
-        """The pass-by (L_AF(t), ISO 3095 levels, receiver spectrum) as JSON."""
-        return exports.dumps({**self.passby_view.result.to_dict(), "configuration": self.config()})
-
-    def export_study_json(self) -> str:
-        """The last speed study (dB(A) vs speed for the three cases) as JSON."""
-        data = self.study_view.to_dict()
-        if data is None:
-            raise ValueError("no speed study yet: press 'Run speed study' on the Speed study page")
-        return exports.dumps({**data, "stale": self.study_view.stale, "configuration": self.config()})
+    # -- teaching (views/guide.py, views/figpresets.py) ---------------------------------------
+    def show_figure(self, label: str) -> None:
+        """Set the seed's case of figure ``label`` ("Fig. 1" … "Fig. 8") and show its view."""
+        apply_figure_preset(self, label)
 
     # -- URL (views/urlsync.py) ---------------------------------------------------------------
     @property
@@ -257,8 +222,9 @@ class Dashboard(pn.viewable.Viewer):
             sidebar = pn.Column(self._controls, pn.layout.Divider(), self.files, width=340)
             views.param.watch(self._on_tab, "active")
             self._on_tab()
-            main = pn.Column(text_alert(self.url.param.error, "warning"), views,
-                             sizing_mode="stretch_width")
+            self.guide = guide_card()  # open on first load; stays as the user leaves it
+            main = pn.Column(self.guide, preset_buttons(self), text_alert(self.url.param.error, "warning"),
+                             views, sizing_mode="stretch_width")
             self._layout = pn.Row(sidebar, main, sizing_mode="stretch_width")
         return self._layout
 
@@ -286,6 +252,7 @@ class Dashboard(pn.viewable.Viewer):
         # views show their own loading state; the speed study its progress bar)
         tmpl = pn.template.FastListTemplate(title=title, sidebar_width=360, design=OfflineFast,
                                             busy_indicator=None)
+        tmpl.header.append(presenter_toggle(width=150, margin=(12, 10)))
         sidebar, main = self.layout().objects
         tmpl.sidebar.append(sidebar)
         tmpl.main.append(main)

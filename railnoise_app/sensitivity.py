@@ -36,7 +36,7 @@ def variants() -> dict[str, dict]:
     -------
     dict
         name → ``{object: {name: value}}`` (``"default"`` is ``{}``: viscous damping, 16 pole
-        pairs, irregularity track above a sleeper, modal wheel with the approximate table,
+        pairs, irregularity track above a sleeper, FE wheel with BEM radiation,
         tonal lines spread over their band, cast-iron wheel on an ISO 3095 class E rail). The
         FE wheel variant is listed only when its modal table is installed.
     """
@@ -51,14 +51,16 @@ def variants() -> dict[str, dict]:
         "viscous, 24 pole pairs": {"simulation": {"fit_pole_pairs": 24}},
         "irregularity track bay-averaged": {"simulation": {"irregularity_track": "bay_average"}},
         "wheel mass (noise model)": {"radiation": {"wheel_model": "mass"}},
-        "wheel FE modes": {"radiation": {"wheel_modes_file": "wheel_920mm_fe_modes"}},
+        "wheel modal table (APPROXIMATE, the old default)": {"radiation": {"wheel_model": "modal"}},
+        "wheel FE modes as a table (formulae)": {"radiation": {"wheel_model": "modal",
+                                                               "wheel_modes_file": "wheel_920mm_fe_modes"}},
         "tonal lines": {"radiation": {"tonal_conversion": "lines"}},
         "wheel roughness composite": {"roughness": {"wheel_preset": "composite"}},
         "wheel roughness disc": {"roughness": {"wheel_preset": "disc"}},
         "rail roughness class M": {"roughness": {"rail_preset": "class_m"}},
     }
     if "wheel_920mm_fe_modes" not in Radiation.param["wheel_modes_file"].objects:
-        del out["wheel FE modes"]
+        del out["wheel FE modes as a table (formulae)"]
     return out
 
 

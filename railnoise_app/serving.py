@@ -19,6 +19,14 @@ checks a dashboard built after the freeze is collected). ``RAILNOISE_GC_TUNING=0
 and ``RAILNOISE_GC_THRESHOLDS=a,b,c`` overrides the thresholds (for comparisons). With ``RAILNOISE_TIMING_LOG`` set, every collection longer than 20 ms
 prints a ``RAILNOISE_GC {...}`` line to stderr (read by ``benchmarks/load_test.py``).
 
+What a new session costs the server (``benchmarks/bench_session.py`` prints the breakdown):
+building the document (``app.py``: the shell, the first page's controls and figures, the
+template, ~300 Bokeh models at ~1 ms each), the HTML page, and serialising the document for the
+websocket. Two process-wide settings here trim it: :func:`frozen_models` (the document's model
+index is rebuilt once per build instead of once per root and per nested freeze) and
+:func:`skip_document_validation` (Bokeh's per-session document checks, which the tests run
+instead). :func:`serve_arguments` holds the ``panel serve`` options of ``railnoise serve``.
+
 Nothing here imports Panel at import time. The freeze must happen before the first session
 exists (else that session's document would be frozen and never collected), so it runs in
 ``panel serve --setup railnoise_app/serve_setup.py`` (:func:`prepare_process`); ``app.py``
@@ -26,6 +34,7 @@ only sets the thresholds (no freeze) when the server was started without it.
 """
 from __future__ import annotations
 
+import contextlib
 import gc
 import json
 import os
@@ -33,7 +42,7 @@ import sys
 import time
 
 __all__ = ["configure_gc", "prepare_process", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger",
-           "WEBSOCKET_MAX_MESSAGE_BYTES"]
+           "WEBSOCKET_MAX_MESSAGE_BYTES", "serve_arguments", "frozen_models", "skip_document_validation"]
 
 #: The server's limit for one incoming websocket message [bytes] (``panel serve
 #: --websocket-max-message-size``). The largest legitimate message is an accepted upload: a
@@ -104,7 +113,8 @@ def prepare_process() -> bool:
     Run by ``panel serve --setup railnoise_app/serve_setup.py`` (the README's recipe, ``make
     serve``, ``railnoise serve``): it builds one throw-away dashboard with every tab (no
     document, nothing computed for hidden tabs) so that lazily imported modules are loaded,
-    disposes it, collects, and freezes what is left: only import-time objects. Returns the
+    disposes it, collects, and freezes what is left: only import-time objects. It also turns
+    off Bokeh's per-session document checks (:func:`skip_document_validation`). Returns the
     result of :func:`configure_gc`.
     """
     from .dashboard import Dashboard
@@ -115,8 +125,68 @@ def prepare_process() -> bool:
         page.__panel__()
     dash.dispose()
     del dash, page
+    skip_document_validation()
     gc.collect()
     return configure_gc(freeze=True)
+
+
+def skip_document_validation() -> None:
+    """Do not run Bokeh's document checks for every new session (in this server process).
+
+    Bokeh validates each new session's document (``Document.validate``: warnings such as an
+    empty layout, logged, never raised) after ``app.py`` built it: ~0.035 s of the server's CPU
+    per session for checks whose answer is the same every time. The test suite runs them on the
+    served dashboard's document (``tests/test_serving.py``), so nothing is lost by skipping
+    them while serving. ``BOKEH_VALIDATE_DOC=true`` in the environment keeps them.
+    """
+    if os.environ.get("BOKEH_VALIDATE_DOC") is not None:
+        return  # an explicit choice of the person starting the server
+    from bokeh.settings import settings
+    settings.perform_document_validation.set_value(False)
+
+
+@contextlib.contextmanager
+def frozen_models(doc):
+    """Build a session's document with its model index frozen (Bokeh ``doc.models.freeze()``).
+
+    Bokeh re-indexes every model of a document (a walk over all their properties) each time a
+    root is added or a nested freeze ends: adding the template's roots one by one, applying the
+    design's theme and Panel's pre-processing walked the ~280 models of the dashboard seven
+    times per new session (~0.06 s of the server's CPU). Frozen, the index is rebuilt once, on
+    exit. ``doc`` ``None`` (no document, e.g. a notebook): nothing is frozen.
+
+    Parameters
+    ----------
+    doc : bokeh.document.Document or None
+        The session's document (``pn.state.curdoc``).
+    """
+    if doc is None:
+        yield
+        return
+    with doc.models.freeze():
+        yield
+
+
+def serve_arguments(threads: int = 2) -> list[str]:
+    """The ``panel serve`` options of ``railnoise serve`` besides port, address and origins.
+
+    Parameters
+    ----------
+    threads : int
+        Worker threads for the sessions' callbacks (``--num-threads``; 0: on the event loop).
+
+    Returns
+    -------
+    list of str
+        Options: worker threads; unused sessions (a closed tab) expire after 60 s, checked every
+        10 s; ``--warm`` (app.py runs once at start-up, so the first student does not pay the
+        imports); the websocket message limit (``WEBSOCKET_MAX_MESSAGE_BYTES``).
+    """
+    args = ["--check-unused-sessions", "10000", "--unused-session-lifetime", "60000", "--warm",
+            "--websocket-max-message-size", str(WEBSOCKET_MAX_MESSAGE_BYTES)]
+    if threads:
+        args = ["--num-threads", str(threads), *args]
+    return args
 
 
 def _thresholds() -> tuple[int, ...]:

@@ -235,7 +235,7 @@ def wheel():
 
 def test_wheel_boundary_elements(wheel):
     fe, sec, modes = wheel
-    bnd, nodes3, tr = fe.section_boundary_elements(modes.mesh)
+    bnd, nodes3, tr = fe.section_boundary_elements(modes.mesh, bore="open")
     r, z = sec.r, sec.z
     seg = np.hypot(np.diff(np.r_[r, r[0]]), np.diff(np.r_[z, z[0]]))
     assert math.isclose(bnd.lengths.sum(), seg.sum(), rel_tol=1e-12)
@@ -243,8 +243,31 @@ def test_wheel_boundary_elements(wheel):
     assert math.isclose(bnd.area, area, rel_tol=1e-12)
     out = bnd.midpoints + 1e-6 * bnd.normals
     assert not np.any(B._inside(out[:, 0], out[:, 1], bnd))
-    b2, _, _ = fe.section_boundary_elements(modes.mesh, subdivide=2)
+    b2, _, _ = fe.section_boundary_elements(modes.mesh, subdivide=2, bore="open")
     assert b2.n_elements == 2 * bnd.n_elements and math.isclose(b2.area, area, rel_tol=1e-12)
+
+
+def test_wheel_boundary_with_the_bore_plugged(wheel):
+    """The default: the bore face leaves the surface, two discs (the axle stub's ends, at rest)
+    close the hub to the axis; the generator stays a consistently oriented closed body."""
+    fe, sec, modes = wheel
+    bnd, nodes3, _ = fe.section_boundary_elements(modes.mesh)
+    rb = sec.r.min()
+    on = np.isclose(sec.r, rb) & np.isclose(np.roll(sec.r, -1), rb)
+    seg = np.hypot(np.diff(np.r_[sec.r, sec.r[0]]), np.diff(np.r_[sec.z, sec.z[0]]))
+    bore_len = seg[on].sum()
+    assert bore_len > 0.1  # the 920 mm hub's bore face
+    assert math.isclose(bnd.lengths.sum(), seg.sum() - bore_len + 2 * rb, rel_tol=1e-12)
+    plug = nodes3[:, 0] < 0
+    assert plug.sum() >= 2 and np.allclose(np.abs(bnd.normals[plug, 1]), 1.0)
+    out = bnd.midpoints + 1e-6 * bnd.normals
+    assert not np.any(B._inside(out[:, 0], out[:, 1], bnd))
+    inside = bnd.midpoints - 1e-6 * bnd.normals
+    assert np.all(B._inside(inside[:, 0], inside[:, 1], bnd))
+    _, un = fe.mode_normal_velocity(modes, [0, 5])
+    assert np.all(un[plug] == 0)
+    with pytest.raises(ValueError, match="bore must be one of"):
+        fe.section_boundary_elements(modes.mesh, bore="closed")
 
 
 @pytest.mark.slow

@@ -42,14 +42,22 @@ def test_clear_caches_empties_every_registered_cache():
     lines = Scenario.from_config({"simulation": {"duration": 0.1, "speed": 36.0},
                                   "radiation": {"wheel_model": "modal", "tonal_conversion": "lines"}})
     noise_case(lines, "parametric")  # the per-line transfer
+    from railnoise_app.auralise import force_transfer
+    force_transfer(s)  # the auralisation's force transfer
     s.track.receptance([100.0, 200.0], [0.0])
     rp.cnossos_a3_table()
     csv = "wavelength_m,level_db_re_1um\n0.1,0\n0.08,-1\n0.063,-2\n0.05,-3\n"
     custom = Scenario.from_config({"roughness": {"wheel_preset": "custom", "wheel_custom_csv": csv}})
     custom.roughness.check()
     custom.roughness.frequency_band_levels(36.0)
-    from railnoise_app.physics import wheel_fe
-    wheel_fe.wheel_fe_modes(wheel_fe.load_section("wheel_920mm"), n_max=0, f_max=300.0)
+    from railnoise_app.physics import wheel_fe, wheel_radiation
+    m = wheel_fe.wheel_fe_modes(wheel_fe.load_section("wheel_920mm"), n_max=0, f_max=300.0)
+    wheel_radiation.mode_efficiency_table(m, [100.0])  # the shipped σ table, kept in memory
+    from railnoise_app.models.wheel_fe import WheelFE
+    section = wheel_fe.load_section("wheel_840mm")
+    text = "# source: test\nr_m,z_m\n" + "".join(f"{r},{z}\n" for r, z in zip(section.r, section.z))
+    WheelFE(section="custom", section_custom_csv=text).section_geometry()  # the parsed custom CSV
+    WheelFE().modal_wheel(600.0)  # the shipped FE-wheel summary of the default configuration
     info = caches.cache_info()
     empty = sorted(k for k, n in info.items() if n == 0)
     assert not empty, f"not filled by the test (extend it): {empty}"

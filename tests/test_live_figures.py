@@ -99,8 +99,20 @@ def test_frequency_moves_markers_and_fig2_only():
     assert fig2.legend[0].items[0].label["value"] == "250 Hz"
     cut = view.fig2_data()
     assert cut["frequency"] == 250.0
-    np.testing.assert_array_equal(_sources(fig2)[0].data["receptance_db_cut"], cut["receptance_db"])
+    main = [s for s in _sources(fig2) if "receptance_db_cut" in s.data]
+    assert len(main) == 1
+    np.testing.assert_array_equal(main[0].data["receptance_db_cut"], cut["receptance_db"])
+    # the seed's two cuts (Fig. 2(a) 350 Hz, 2(b) 1060 Hz) stay drawn whatever the slider says
+    ref = [s for s in _sources(fig2) if "350 Hz" in s.data]
+    assert len(ref) == 1
+    seed = view.fig2_reference_data()
+    for key in ("350 Hz", "1060 Hz"):
+        np.testing.assert_array_equal(ref[0].data[key], seed[key])
     np.testing.assert_array_equal(view.fig2_element().dimension_values(1), cut["receptance_db"])
+    view.frequency = 350.0  # the slider at a seed frequency draws the same cut as the reference
+    np.testing.assert_allclose(main[0].data["receptance_db_cut"], seed["350 Hz"], atol=1e-9)
+    labels = [item.label["value"] for item in fig2.legend[0].items]
+    assert labels[1:] == ["seed 350 Hz", "seed 1060 Hz"]
     # Fig. 1 and the decay rate share their frequency axis; the map's log10 axis is its own
     assert figs["fig1"].figure.x_range is figs["decay"].figure.x_range
     assert figs["map"].figure.x_range is not figs["fig1"].figure.x_range

@@ -383,6 +383,13 @@ def test_radiation_model_defaults_and_physics():
     p = r.parameters()
     assert p.sleeper_area == pytest.approx(0.3125)
     assert p.air_density * p.sound_speed == pytest.approx(415.03)
+    assert r.wheel_model == "fe"  # the default since issue 12: the FE wheel needs its wheel_fe
+    from railnoise_app.models.wheel_fe import WheelFE
+    from railnoise_app.physics.wheel_radiation import FEModalWheel
+    assert isinstance(r.wheel(600.0, WheelFE()), FEModalWheel)
+    with pytest.raises(ValueError, match="wheel_fe"):
+        r.wheel(600.0)
+    r.wheel_model = "modal"  # the APPROXIMATE table, still selectable
     assert r.wheel(600.0).n_modes == 17
     r.wheel_model = "mass"
     assert r.wheel(600.0).n_modes == 0 and r.wheel_modes() is None

@@ -149,3 +149,17 @@ def test_sigterm_leaves_no_server_running(tmp_path):
     with socket.socket() as s:  # the port can be bound again
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         s.bind(("127.0.0.1", port))
+
+
+def test_serve_uses_the_recipes_server_options(exec_args, capsys):
+    """``railnoise serve`` passes every option of ``serving.serve_arguments`` (what the README,
+    the load tests and ``benchmarks/bench_session.py`` measure) with the same value."""
+    from railnoise_app.serving import serve_arguments
+    cmd, _ = exec_args(capsys, "--threads", "2")
+    want = serve_arguments(threads=2)
+    for i, arg in enumerate(want):
+        if not arg.startswith("--"):
+            continue
+        assert arg in cmd, arg
+        if i + 1 < len(want) and not want[i + 1].startswith("--"):
+            assert _option(cmd, arg) == want[i + 1], arg

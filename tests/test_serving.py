@@ -118,3 +118,78 @@ print(json.dumps({"frozen": frozen, "before": before, "alive": [r() is not None 
     assert rec["before"] == 0  # the setup's throw-away dashboard is gone (not frozen alive)
     assert rec["alive"] == [False, False, False]
     assert tuple(rec["thresholds"]) == serving.GC_THRESHOLDS
+
+
+def test_serve_arguments_are_the_recipe():
+    args = serving.serve_arguments(threads=2)
+    opt = {a: args[i + 1] for i, a in enumerate(args[:-1]) if a.startswith("--") and not args[i + 1].startswith("--")}
+    assert opt["--num-threads"] == "2"
+    assert opt["--unused-session-lifetime"] == "60000" and opt["--check-unused-sessions"] == "10000"
+    assert opt["--websocket-max-message-size"] == str(serving.WEBSOCKET_MAX_MESSAGE_BYTES)
+    assert "--warm" in args
+    assert "--num-threads" not in serving.serve_arguments(threads=0)  # callbacks on the event loop
+
+
+def test_frozen_models_indexes_the_document_once_and_completely(monkeypatch):
+    from bokeh.document import Document
+    from bokeh.document.models import DocumentModelManager
+    from bokeh.models import ColumnDataSource, Div
+    from bokeh.plotting import figure
+    calls = []
+    original = DocumentModelManager.recompute
+    monkeypatch.setattr(DocumentModelManager, "recompute",
+                        lambda self: (calls.append(1), original(self))[1])
+    doc = Document()
+    with serving.frozen_models(doc):
+        fig = figure()
+        fig.line("x", "y", source=ColumnDataSource({"x": [0, 1], "y": [1, 2]}))
+        for root in (fig, Div(text="a"), Div(text="b")):
+            doc.add_root(root)
+        assert calls == []  # not re-indexed per root
+    assert calls == [1]
+    for root in doc.roots:  # every model of every root is in the index
+        for model in root.references():
+            assert doc.get_model_by_id(model.id) is model
+    with serving.frozen_models(None):  # no document (notebook): nothing to freeze
+        pass
+
+
+def test_skip_document_validation_respects_an_explicit_setting(monkeypatch):
+    from bokeh.settings import settings
+    try:
+        monkeypatch.setenv("BOKEH_VALIDATE_DOC", "true")
+        serving.skip_document_validation()
+        assert settings.perform_document_validation() is True
+        monkeypatch.delenv("BOKEH_VALIDATE_DOC")
+        serving.skip_document_validation()
+        assert settings.perform_document_validation() is False
+    finally:
+        settings.perform_document_validation.unset_value()
+
+
+def test_served_document_passes_bokehs_checks():
+    """What ``skip_document_validation`` skips while serving is checked here: the document of
+    a served session (template, first page, sidebar) has no Bokeh validation error."""
+    import panel as pn
+    from bokeh.core.validation.check import check_integrity
+    from bokeh.document import Document
+    from panel.io.state import set_curdoc
+
+    from railnoise_app.app import create_app
+    doc = Document()
+    with set_curdoc(doc), serving.frozen_models(doc):
+        tmpl = create_app(template=True, sync_url=False)
+        tmpl.server_doc(doc)
+    try:
+        issues = check_integrity(doc.models)
+        assert issues.error == [], [f"{e.code} {e.name}: {e.text}" for e in issues.error]
+        assert len(doc.models) > 100  # the whole page was checked
+    finally:
+        tmpl.dashboard.dispose()
+        doc.clear()
+        pn.state.reset()
+
+
+def test_app_module_is_not_served_when_imported():
+    from railnoise_app import app
+    assert app.SERVED is False  # imported (tests, notebooks): builds nothing at import

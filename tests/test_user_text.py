@@ -103,7 +103,7 @@ def test_overlong_url_value_is_reported_and_rest_applies():
     d.sync_url(loc)
     assert d.track.support.pad_stiffness == 4e8
     assert "simulation.speed" in d.url_error and "too long" in d.url_error
-    assert "9999" not in loc.search
+    assert "9999" not in d.url.search and "support.pad_stiffness" in d.url.search
     d.dispose()
 
 

@@ -137,7 +137,9 @@ def test_malformed_csv_sets_error_and_keeps_roughness(dash):
 
 def test_file_input_widget_drives_csv_loading(dash):
     layout = all_parts(dash)
-    uploads = [u for u in layout.select(SafeFileInput) if ".csv" in u.accept]
+    # the roughness CSV upload (the Wheel page has its own, for a section: rn-section-upload)
+    uploads = [u for u in layout.select(SafeFileInput)
+               if ".csv" in u.accept and "rn-section-upload" not in u.css_classes]
     assert len(uploads) == 1
     before = dash.roughness.to_dict()
     uploads[0].upload = upload_message("nonsense.csv", b"nonsense")
@@ -306,6 +308,7 @@ def test_interaction_exports_parse(dash):
 
 
 def test_download_buttons_produce_files(dash):
+    dash.files.expand()  # the Files card builds its contents when first opened
     buttons = {b.filename: b for b in dash.layout().select(pn.widgets.FileDownload)}
     assert {"railnoise_receptance.csv", "railnoise_receptance.json", "railnoise_interaction.csv",
             "railnoise_force_bands.csv", "railnoise_interaction.json", "railnoise_config.json"} <= set(buttons)
@@ -339,15 +342,15 @@ def test_url_sync_with_location(dash):
     dash.sync_url(loc)
     assert dash.track.support.pad_stiffness == 5e8 and dash.simulation.speed == 30
     assert "wheel.mass" in dash.url_error
-    q = loc.query_params
-    assert "wheel.mass" in q and q["wheel.mass"] == 600.0  # bad value replaced by the current one
-    assert q["support.pad_stiffness"] == 5e8 and q["support.sleeper_spacing"] == 0.6
+    # the short link: the non-default values only (the bad one dropped, defaults left out)
+    q = Location(search=dash.url.search).query_params
+    assert q == {"support.pad_stiffness": 5e8, "simulation.speed": 30}
     assert "roughness.wheel_custom_csv" not in q
     dash.track.support.sleeper_mass = 200.0
-    assert loc.query_params["support.sleeper_mass"] == 200.0
+    assert Location(search=dash.url.search).query_params["support.sleeper_mass"] == 200.0
     # round trip: a new dashboard opened with this URL has the same configuration
     other = Dashboard()
-    other.sync_url(Location(search=loc.search))
+    other.sync_url(Location(search=dash.url.search))
     assert other.config() == dash.config() and other.url_error == ""
 
 

@@ -147,10 +147,11 @@ def test_radiation_controls_in_sidebar_change_the_sound_power(dash):
     assert dash.radiation.wheel_model == "mass"
     assert dash.noise_view.totals()["wheel_dba"] != pytest.approx(t0)
     selects = [w for w in layout.select(pn.widgets.Select) if w.name == "Rail radiation model"]
-    assert selects and "cylinder_ground" in selects[0].options
+    assert selects and "cylinder_ground" in selects[0].options.values()
 
 
 def test_noise_and_study_exports(dash):
+    dash.files.expand()  # the Files card builds its contents when first opened
     buttons = {b.filename: b for b in dash.layout().select(pn.widgets.FileDownload)}
     assert {"railnoise_noise.json", "railnoise_speed_study.json"} <= set(buttons)
     data = _strict(dash.export_noise_json())

@@ -150,6 +150,7 @@ def test_listen_renders_on_demand_only(dash):
     assert lv.result is None
     audio = dash.layout().select(pn.pane.Audio)
     assert len(audio) == 2 and all(a.object is None for a in audio)
+    dash.files.expand()  # the Files card builds its contents when first opened
     wav = [b for b in dash.layout().select(pn.widgets.FileDownload) if b.filename.endswith(".wav")]
     assert len(wav) == 2 and all(b.disabled for b in wav)
     with pytest.raises(ValueError, match="Render"):
@@ -207,6 +208,7 @@ def test_listen_spectrograms_and_wav_downloads(rendered):
     p = res.variants["both"].samples.astype(float) * res.calibration_pa
     ms = np.mean(np.nansum(10 ** (d["image"].astype(float) / 10) * 20e-6 ** 2 * df, axis=0))
     assert 10 * np.log10(ms / np.mean(p ** 2)) == pytest.approx(0.0, abs=1.0)
+    dash.files.expand()  # the Files card builds its contents when first opened
     buttons = {b.filename: b for b in dash.layout().select(pn.widgets.FileDownload)
                if b.filename.endswith(".wav")}
     assert set(buttons) == {f"railnoise_{e}.wav" for e in LISTEN_EXCITATIONS}
@@ -245,12 +247,12 @@ def test_url_sync_covers_vehicle_and_receiver_and_the_new_tabs(dash):
     assert dash.scenario.receiver.ground == "none"
     assert dash.passby_view.active and dash.passby_page.built and not dash.pages[0].built
     assert dash.passby_view.result.n_axles == 20
-    q = loc.query_params
-    assert q["vehicle.n_vehicles"] == 5 and q["receiver.directivity"] == "dipole"
+    q = Location(search=dash.url.search).query_params
+    assert q["vehicle.n_vehicles"] == 5 and "receiver.directivity" not in q  # (a default)
     dash.scenario.receiver.height = 3.0
-    assert loc.query_params["receiver.height"] == 3.0
+    assert Location(search=dash.url.search).query_params["receiver.height"] == 3.0
     dash._views_tabs.active = 6
-    assert loc.query_params["view.tab"] == 6
+    assert Location(search=dash.url.search).query_params["view.tab"] == 6
     assert dash.apply_query({"view.tab": 7}) == ["view.tab"]
     assert "Listen" in dash.url_error
 

@@ -301,11 +301,11 @@ def test_export_is_read_by_the_modal_wheel(clamped):
 def test_shipped_fe_table_is_up_to_date_and_selectable():
     assert "wheel_920mm_fe_modes" in wm.available_wheel_files()
     shipped = wm.load_wheel_modes("wheel_920mm_fe_modes")
-    fresh = WheelFE().wheel_modes()
+    fresh = wm.parse_wheel_modes_csv(WheelFE().modal_table_text())  # a fresh FE solve
     assert len(shipped) == len(fresh)
     assert np.allclose(shipped.frequency_hz, fresh.frequency_hz, rtol=1e-3)
     assert np.allclose(shipped.modal_mass_kg, fresh.modal_mass_kg, rtol=1e-3)
-    rad = Radiation(wheel_modes_file="wheel_920mm_fe_modes")
+    rad = Radiation(wheel_model="modal", wheel_modes_file="wheel_920mm_fe_modes")
     rad.check()
     assert rad.wheel(600.0).n_modes == len(shipped)
 
@@ -322,6 +322,7 @@ def test_results_are_cached_and_registered(s920):
 @pytest.mark.slow
 def test_full_fe_takes_seconds(s920):
     fe._cached.cache_clear()
+    fe._solved.cache_clear()
     t0 = time.perf_counter()
     m = fe.wheel_fe_modes(s920)  # n = 0 … 10 to 6 kHz
     assert time.perf_counter() - t0 < 30.0  # measured ≈ 1 s

@@ -77,39 +77,44 @@ def test_cli_fe_wheel_that_cannot_give_modes_is_one_line(capsys):
 
 # -- 2. the noise chain -------------------------------------------------------------------------
 
-def test_fe_wheel_model_equals_the_exported_fe_table():
-    """``fe`` with the default FE = ``modal`` with the table those defaults generated.
+def test_fe_wheel_model_has_the_fe_tables_receptance_and_its_own_radiation():
+    """``fe`` = the receptance of the exported FE table, with the BEM power of each FE mode.
 
-    Both wheels go through the same export (``modal_table_text``: frequencies to 0.1 Hz,
-    modal masses to 4 digits) and the same strict reader; the shipped table was written by
-    ``tools/make_fe_wheel_table.py`` from the WheelFE defaults. A fresh FE run can differ from
-    the stored one only by solver round-off (≤ 1e-3 relative, test_wheel_fe), far inside the
-    rounding of the export, so the band powers agree to round-off (0.1 dB allowed).
+    Eq. 4 (the force) sees the same wheel receptance as ``modal`` with the table the WheelFE
+    defaults generated (``tools/make_fe_wheel_table.py``: frequencies to 0.1 Hz, modal masses to
+    4 digits, the same strict reader), so rail and sleeper agree to round-off (0.1 dB allowed);
+    only the wheel's radiation differs (BEM σ and exact surface velocity instead of the
+    self-derived formulae, tests/test_wheel_radiation.py).
     """
+    from railnoise_app.physics.wheel_radiation import FEModalWheel
     assert "fe" in WHEEL_MODELS
     rad = Radiation(wheel_model="fe")
-    assert rad.wheel(600.0, WheelFE()).n_modes == len(WheelFE().wheel_modes())
+    wheel = rad.wheel(600.0, WheelFE())
+    assert isinstance(wheel, FEModalWheel) and wheel.n_modes == len(WheelFE().wheel_modes())
     with pytest.raises(ValueError, match="wheel_fe"):  # never a silent default FE wheel
         rad.wheel(600.0)
     table = Scenario.from_config({**SHORT, "radiation": FE_FILE})
     fe = Scenario.from_config({**SHORT, "radiation": {"wheel_model": "fe"}})
     ta, tb = noise_transfer_for(table), noise_transfer_for(fe)
-    assert ta is not tb  # different memo entries, same numbers
-    for part in ("wheel", "rail", "sleeper"):
+    assert ta is not tb  # different memo entries
+    for part in ("rail", "sleeper", "force"):
         np.testing.assert_allclose(10 * np.log10(getattr(tb, part)), 10 * np.log10(getattr(ta, part)),
                                    atol=0.1, err_msg=part)
+    dw = 10 * np.log10(tb.wheel / ta.wheel)
+    assert np.max(np.abs(dw)) > 3.0  # the radiation model matters (README: BEM vs formulae)
     pa, pb = noise_case(table, "roughness").sound_power, noise_case(fe, "roughness").sound_power
-    for part in ("wheel", "rail", "sleeper", "total"):
+    for part in ("rail", "sleeper"):
         a, b = getattr(pa, f"{part}_db"), getattr(pb, f"{part}_db")
         ok = np.isfinite(a)
         assert ok.sum() >= 15 and np.array_equal(ok, np.isfinite(b))
         assert np.max(np.abs(a[ok] - b[ok])) <= 0.1, part
-    assert pb.total_dba == pytest.approx(pa.total_dba, abs=0.05)
+    assert pb.rail_dba == pytest.approx(pa.rail_dba, abs=0.05)
     # the per-line transfer (tonal_conversion "lines") takes the FE wheel too
     for s in (table, fe):
         s.radiation.tonal_conversion = "lines"
     la, lb = (noise_case(s, "parametric").sound_power for s in (table, fe))
-    assert lb.total_dba == pytest.approx(la.total_dba, abs=0.05)
+    assert lb.rail_dba == pytest.approx(la.rail_dba, abs=0.05)
+    assert np.isfinite(lb.wheel_dba) and lb.wheel_dba != pytest.approx(la.wheel_dba, abs=0.05)
 
 
 def test_contact_offset_changes_the_wheel_power_and_the_memo_key():
@@ -127,7 +132,7 @@ def test_contact_offset_changes_the_wheel_power_and_the_memo_key():
     fe.wheel_fe.contact_offset = 0.015
     assert noise_transfer_for(fe) is t0  # back: the memo entry again
     # the other wheel models do not depend on the FE wheel: its edits keep their entries
-    modal = Scenario.from_config(SHORT)
+    modal = Scenario.from_config({**SHORT, "radiation": {"wheel_model": "modal"}})
     tm = noise_transfer_for(modal)
     modal.wheel_fe.contact_offset = 0.02
     assert noise_transfer_for(modal) is tm

@@ -20,5 +20,6 @@ def upload_message(name: str, data: bytes, status: str | None = None) -> str:
 def all_parts(dash):
     """Every page's controls and layout and the Files panel (all built), in one Column."""
     import panel as pn
+    dash.files.expand()  # the Files card builds its contents when first opened
     return pn.Column(dash.layout(), *[p.controls() for p in dash.pages], *[p.__panel__() for p in dash.pages],
                      dash.files.__panel__())

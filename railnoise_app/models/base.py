@@ -15,7 +15,7 @@ import param
 
 from ..datafiles import check_installation
 
-__all__ = ["Quantity", "Choice", "Model", "ConfigError", "DATA_DIR", "load_preset_file"]
+__all__ = ["Quantity", "Choice", "Count", "Model", "ConfigError", "DATA_DIR", "load_preset_file"]
 
 #: The shipped data folder (see :mod:`railnoise_app.datafiles`). Checked here, before any model
 #: lists its presets, so that a missing file is named instead of giving an empty preset list.
@@ -98,6 +98,31 @@ class Choice(param.Selector):
                 owner.__name__.lower() if isinstance(owner, type) else type(owner).__name__.lower())
             opts = ", ".join(repr(o) for o in self.objects)
             raise ValueError(f"{obj}.{self.name} must be one of {opts}, not {value!r}") from None
+
+
+class Count(param.Integer):
+    """An integer parameter whose errors name ``object.field`` (never the Python class)."""
+
+    def _qlabel(self):
+        owner = getattr(self, "owner", None)
+        obj = getattr(owner, "config_key", None) or (
+            owner.__name__.lower() if isinstance(owner, type) else type(owner).__name__.lower())
+        return f"{obj}.{self.name}"
+
+    def _validate_value(self, value, allow_None):
+        if isinstance(value, bool):
+            raise ValueError(f"{self._qlabel()} takes an integer, not a boolean")
+        try:
+            super()._validate_value(value, allow_None)
+        except ValueError:
+            raise ValueError(f"{self._qlabel()} takes an integer, not {value!r}") from None
+
+    def _validate_bounds(self, val, bounds, inclusive_bounds):
+        try:
+            super()._validate_bounds(val, bounds, inclusive_bounds)
+        except ValueError:
+            raise ValueError(f"{self._qlabel()} must be an integer in {bounds[0]} … {bounds[1]}, "
+                             f"not {val!r}") from None
 
 
 class Model(param.Parameterized):

@@ -9,11 +9,15 @@ Defaults (physics.md §5, §5a):
 - sleeper: a mono-block concrete sleeper (B70-type, 2.6 m long, ≈ 0.25 m wide at the top
   face). Each rail is credited with one half: a baffled rigid piston 1.25 m × 0.25 m (area
   0.3125 m²), one face (the top; the ballast is the baffle);
-- wheel: ``modal`` — the modes of ``data/wheels/<wheel_modes_file>.csv`` (default the
-  APPROXIMATE 920 mm wheel of physics.md §5a) on top of the rigid mass; ``fe`` — the same modal
-  wheel with the modes of the scenario's axisymmetric FE wheel (``wheel_fe``,
-  :meth:`~railnoise_app.models.wheel_fe.WheelFE.wheel_modes`); ``mass`` — the seed's rigid
-  mass only (its in-plane motion radiates little);
+- wheel: ``fe`` (the default since issue 12) — the scenario's axisymmetric FE wheel
+  (``wheel_fe``): its modal receptance at the contact, and each mode's sound power from its own
+  BEM radiation efficiency and exact surface velocity
+  (:mod:`railnoise_app.physics.wheel_radiation`; the default configuration is read from the
+  shipped summary ``data/wheels/wheel_920mm.fe_wheel.json``, no FE solve); ``modal`` — the
+  modes of ``data/wheels/<wheel_modes_file>.csv`` (default the APPROXIMATE 920 mm wheel of
+  physics.md §5a, the default before issue 12) on top of the rigid mass, radiating by the
+  self-derived formulae of :mod:`~railnoise_app.physics.wheel_modal`; ``mass`` — the seed's
+  rigid mass only (its in-plane motion radiates little);
 - tonal lines: ``band`` — a sleeper-passing line's power spread over its band (TWINS, the
   seed); ``lines`` — converted at the line's own frequency
   (:func:`railnoise_app.physics.noise.sound_power_lines`).
@@ -83,10 +87,12 @@ class Radiation(Model):
         0.25, unit="m", bounds=(0.05, 1.0), softbounds=(0.15, 0.35), step=0.01,
         doc="Width of the sleeper's radiating (top) face")
     wheel_model = Choice(
-        default="modal", objects=list(WHEEL_MODELS),
-        doc="Wheel for radiation and Eq. 4: 'modal' = rigid mass + the modes of wheel_modes_file; "
-            "'fe' = rigid mass + the modes of the axisymmetric FE wheel (configuration wheel_fe; "
-            "wheel_modes_file is not used); 'mass' = the seed's rigid mass only")
+        default="fe", objects=list(WHEEL_MODELS),
+        doc="Wheel for radiation and Eq. 4: 'fe' (default) = rigid mass + the modes of the "
+            "axisymmetric FE wheel (configuration wheel_fe), each radiating with its BEM radiation "
+            "efficiency and exact surface velocity (wheel_modes_file is not used); 'modal' = rigid "
+            "mass + the modes of wheel_modes_file with the self-derived radiation formulae; 'mass' "
+            "= the seed's rigid mass only")
     tonal_conversion = Choice(
         default="band", objects=list(TONAL_CONVERSIONS),
         doc="Conversion of the tonal (sleeper-passing) lines n·V/d to sound power: 'band' = a "
@@ -180,5 +186,10 @@ class Radiation(Model):
         Returns
         -------
         ModalWheel
+            ``fe``: an :class:`~railnoise_app.physics.wheel_radiation.FEModalWheel` (the FE
+            table's receptance, each mode's power from its BEM σ and exact surface velocity).
         """
+        if self.wheel_model == "fe":
+            self.wheel_modes(wheel_fe)  # the checks and messages of the FE wheel
+            return wheel_fe.modal_wheel(float(mass_kg))
         return wm.ModalWheel(float(mass_kg), self.wheel_modes(wheel_fe))

@@ -35,7 +35,8 @@ from ..physics.bands import BandLevels
 from .base import DATA_DIR, Choice, Model, Quantity
 from .wheel import Wheel
 
-__all__ = ["Roughness", "WHEEL_PRESETS", "RAIL_PRESETS", "preset_path"]
+__all__ = ["Roughness", "WHEEL_PRESETS", "RAIL_PRESETS", "preset_path", "preset_name", "preset_names",
+           "SPECIAL_NAMES"]
 
 ROUGHNESS_DIR = DATA_DIR / "roughness"
 
@@ -65,6 +66,66 @@ def preset_path(kind: str, name: str) -> Path:
     Path
     """
     return ROUGHNESS_DIR / f"{kind}_{name}.csv"
+
+
+#: Display names of the special choices (the presets' names are stored in their files).
+SPECIAL_NAMES = {"custom": "Custom spectrum (uploaded CSV)", "none": "None (no roughness)"}
+
+
+def _csv_name(path: Path) -> str:
+    # the ``# name:`` line among the leading comment lines (a few hundred bytes: no cache)
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            if not line.startswith("#"):
+                break
+            key, _, value = line[1:].partition(":")
+            if key.strip().lower() == "name" and value.strip():
+                return value.strip()
+    return ""
+
+
+def preset_name(kind: str, name: str) -> str:
+    """The display name of a roughness choice (the ``# name:`` line of its CSV file).
+
+    Parameters
+    ----------
+    kind : {"wheel", "rail"}
+        Which table.
+    name : str
+        Preset name (file stem without the prefix), ``"custom"`` or ``"none"``.
+
+    Returns
+    -------
+    str
+        The name stored with the data (e.g. ``"Cast-iron block brakes"``); for a file without
+        a name line, the preset name with spaces for underscores.
+    """
+    if name in SPECIAL_NAMES:
+        return SPECIAL_NAMES[name]
+    path = preset_path(kind, name)
+    try:
+        found = _csv_name(path)
+    except OSError:
+        found = ""
+    return found or name.replace("_", " ")
+
+
+def preset_names(kind: str) -> dict:
+    """Display name → preset value of every wheel or rail roughness choice (for the UI).
+
+    Parameters
+    ----------
+    kind : {"wheel", "rail"}
+        Which table.
+
+    Returns
+    -------
+    dict
+        ``{display name: value}`` in the order of the ``{kind}_preset`` parameter's objects
+        (the values are the configuration's, unchanged).
+    """
+    objects = Roughness.param[f"{kind}_preset"].objects
+    return {preset_name(kind, v): v for v in objects}
 
 
 @register
@@ -189,7 +250,7 @@ class Roughness(Model):
         for part in ("wheel", "rail"):
             if getattr(self, f"{part}_preset") == "custom" and not getattr(self, f"{part}_custom_csv").strip():
                 raise ValueError(f"roughness.{part}_preset is 'custom' but roughness.{part}_custom_csv is empty "
-                                 f"(load one with Roughness.load_custom_csv)")
+                                 f"(load a custom roughness CSV first)")
         if self.wheel_preset == "none" and self.rail_preset == "none":
             raise ValueError("roughness.wheel_preset and roughness.rail_preset cannot both be 'none'")
         problem = _no_common_band((self.wheel_preset, self.wheel_custom_csv),

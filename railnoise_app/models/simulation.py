@@ -1,9 +1,8 @@
 """Simulation settings: speed, excitation, track model, duration and time step."""
 from __future__ import annotations
 
-import param
 
-from .base import Choice, Model, Quantity
+from .base import Choice, Count, Model, Quantity
 
 __all__ = ["Simulation", "EXCITATIONS", "MODELS", "DAMPING_MODELS"]
 
@@ -36,7 +35,7 @@ class Simulation(Model):
                                      "above a sleeper (seed) or averaged over the bay")
     duration = Quantity(0.5, unit="s", bounds=(0.02, 10.0), softbounds=(0.1, 2.0), step=0.05,
                         doc="Simulated time (including the discarded start-up)")
-    transient_bays = param.Integer(2, bounds=(1, 50), softbounds=(1, 10),
+    transient_bays = Count(2, bounds=(1, 50), softbounds=(1, 10),
                                    doc="Sleeper bays discarded as start-up transient before analysis [-]")
     time_step = Quantity(2e-5, unit="s", bounds=(1e-6, 2e-4), softbounds=(5e-6, 1e-4), step=1e-6,
                          doc="Largest time step Δt (rounded down to a whole number of steps per bay)")
@@ -48,7 +47,7 @@ class Simulation(Model):
                                 "as the seed presumably did, static limit = the exact static "
                                 "receptance; ≈ 1.9 dB fit error at 16 pole pairs, not passive "
                                 "below ≈ 2 Hz; equivalent and irregularity models only)")
-    fit_pole_pairs = param.Integer(16, bounds=(6, 40), softbounds=(8, 32), precedence=0.9,
+    fit_pole_pairs = Count(16, bounds=(6, 40), softbounds=(8, 32), precedence=0.9,
                                    doc="Pole pairs of the rational (equivalent) track model [-]")
 
     def check(self) -> None:

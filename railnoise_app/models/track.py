@@ -23,7 +23,8 @@ from ..physics.track import (
 from ..results import ReceptanceResult
 from .base import DATA_DIR, ConfigError, Model, Quantity, load_preset_file
 
-__all__ = ["Rail", "Support", "Track", "track_presets", "TRACK_PRESET_DIR", "DAMPING_FLOORS"]
+__all__ = ["Rail", "Support", "Track", "track_presets", "track_preset_names", "TRACK_PRESET_DIR",
+           "DAMPING_FLOORS"]
 
 TRACK_PRESET_DIR = DATA_DIR / "track"
 
@@ -221,3 +222,20 @@ def track_presets() -> dict:
     for p in data_files("track", "*.json"):
         out[p.stem] = load_preset_file(p)
     return out
+
+
+def track_preset_names() -> dict:
+    """Display name → preset (file stem) of every track preset, for the UI.
+
+    Returns
+    -------
+    dict
+        ``{name: stem}``: the ``"name"`` stored in each ``data/track`` file (e.g.
+        ``"UIC 60, seed track"``), or the stem with spaces when a file has none. The seed track
+        comes first, the others in name order.
+    """
+    names = {}
+    for stem, data in track_presets().items():
+        name = data.get("name")
+        names[name.strip() if isinstance(name, str) and name.strip() else stem.replace("_", " ")] = stem
+    return dict(sorted(names.items(), key=lambda kv: (kv[1] != "uic60_seed", kv[0])))

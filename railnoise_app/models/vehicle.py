@@ -14,10 +14,9 @@ The pass-by physics is in :mod:`railnoise_app.physics.passby`, the stage in
 """
 from __future__ import annotations
 
-import param
 
 from ..physics.passby import DIRECTIVITY_MODELS, GROUND_MODELS, axle_offsets
-from .base import Choice, Model, Quantity
+from .base import Choice, Count, Model, Quantity
 
 __all__ = ["Vehicle", "Receiver"]
 
@@ -35,7 +34,7 @@ class Vehicle(Model):
 
     config_key = "vehicle"
 
-    axles_per_vehicle = param.Integer(
+    axles_per_vehicle = Count(
         4, bounds=(2, 12), softbounds=(2, 8),
         doc="Axles per vehicle, split equally between its two bogies (an even number) [-]")
     axle_spacing = Quantity(
@@ -47,7 +46,7 @@ class Vehicle(Model):
     length = Quantity(
         18.0, unit="m", bounds=(2.0, 60.0), softbounds=(5.0, 30.0), step=0.1,
         doc="Vehicle length over buffers (couplers); the train is n_vehicles × length long")
-    n_vehicles = param.Integer(
+    n_vehicles = Count(
         10, bounds=(1, 100), softbounds=(1, 40),
         doc="Number of identical vehicles in the train [-]")
     contact_spacing = Quantity(

@@ -34,6 +34,7 @@ __all__ = [
     "BandLevels",
     "band_index",
     "nominal_frequency",
+    "band_label",
     "third_octave_bands",
     "WavelengthBands",
     "wavelength_bands",
@@ -210,6 +211,27 @@ def nominal_frequency(index) -> np.ndarray:
     n = np.asarray(index, dtype=int)
     mant = np.asarray(NOMINAL_MANTISSAS)[np.mod(n, 10)]
     return mant * 10.0 ** (np.floor_divide(n, 10) + 2)
+
+
+def band_label(centre_hz) -> str:
+    """Nominal label of the one-third-octave band containing ``centre_hz`` (IEC 61260-1).
+
+    Parameters
+    ----------
+    centre_hz : float
+        A band's centre frequency in Hz, exact (``31.62``) or nominal (``31.5``); any frequency
+        inside the band gives that band's label.
+
+    Returns
+    -------
+    str
+        The nominal centre in Hz as printed in tables: ``"31.5"``, ``"12.5"``, ``"1000"``,
+        ``"3150"`` (never rounded to ``"32"`` or ``"12"``).
+    """
+    f = float(centre_hz)
+    if not (np.isfinite(f) and f > 0):
+        raise ValueError(f"centre_hz must be a finite frequency > 0 Hz, got {centre_hz!r}")
+    return format(float(nominal_frequency(band_index(f))), "g")
 
 
 def third_octave_bands(fmin: float = 10.0, fmax: float = 10000.0) -> ThirdOctaveBands:

@@ -289,7 +289,7 @@ def _coupled_poles(beam, support, wheel, ac, xf, fmin, fmax):
     return np.abs(Om.real), np.maximum(np.abs(Om.imag), 1e-9 * wn)
 
 
-def _band_quadrature(lo, hi, fc, gc, n_base, n_peak):
+def band_quadrature(lo, hi, fc, gc, n_base, n_peak):
     """Nodes and weights (Hz) for ∫_lo^hi g(f) df with Lorentzian peaks at fc ± i·gc.
 
     Density of nodes ``ρ(f) = n_base/W + n_peak Σ_c L_c(f)``, ``L_c`` the unit-area Lorentzian
@@ -388,7 +388,7 @@ def noise_transfer(band_centre_hz, beam, support, wheel: ModalWheel, contact_rec
         fc, gc = fc / (2 * np.pi), gc / (2 * np.pi)
     else:
         fc = gc = np.zeros(0)
-    quad = [_band_quadrature(lo[b], hi[b], fc, gc, nl, nm) for b in range(nb)]
+    quad = [band_quadrature(lo[b], hi[b], fc, gc, nl, nm) for b in range(nb)]
     f_all = np.concatenate([q[0] for q in quad])
     # one rail receptance per line (exact); the smooth track radiation per unit force on
     # ni + 1 evenly spaced lines per band, interpolated log–log

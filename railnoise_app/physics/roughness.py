@@ -329,8 +329,9 @@ def _parse_two_column_csv(text, *, source: str, value_prefix: str, value_name: s
 def parse_spectrum_csv(text: str | bytes, *, name: str = "custom", source: str = "roughness CSV") -> RoughnessSpectrum:
     """Parse and validate a one-third-octave roughness spectrum from CSV text.
 
-    Format: optional ``#`` comment lines and blank lines; a header row
-    ``wavelength_m,level_db_re_1um`` (or ``wavelength_mm,...``; the second name must start with
+    Format: optional ``#`` comment lines and blank lines (the shipped presets carry
+    ``# source:``, ``# units:`` and ``# name:`` lines: the display name, read by the models'
+    ``preset_name``; all are skipped here); a header row ``wavelength_m,level_db_re_1um`` (or ``wavelength_mm,...``; the second name must start with
     ``level_db``); then ``wavelength,level`` rows. Rules: at least 3 and at most 1000 rows,
     at most 1 MB; numbers finite; wavelength in 0.1 mm – 20 m; level in −60 … +60 dB re 1 µm;
     wavelengths strictly monotonic in either direction (stored long → short).

@@ -71,7 +71,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -100,6 +100,8 @@ __all__ = [
     "assemble",
     "solve_modes",
     "wheel_fe_modes",
+    "with_contact",
+    "exported_mode_indices",
     "classify_mode",
     "contact_receptance",
     "default_damping",
@@ -108,6 +110,7 @@ __all__ = [
     "section_boundary_elements",
     "mode_normal_velocity",
     "mode_radiation_efficiency",
+    "BORE_MODELS",
 ]
 
 #: Data folder of the section polygons (``data/<SECTION_FOLDER>/*.section.csv``).
@@ -973,6 +976,14 @@ def _contact_weights(mesh: SectionMesh, section: WheelSection, contact_z: float)
 
 def _compute(section: WheelSection, material: Material, element_size: float, n_max: int,
              f_max: float, boundary: str, contact_z: float) -> FEModes:
+    return with_contact(_solve_wheel(section, material, element_size, n_max, f_max, boundary),
+                        contact_z)
+
+
+def _solve_wheel(section: WheelSection, material: Material, element_size: float, n_max: int,
+                 f_max: float, boundary: str) -> FEModes:
+    """Mesh, assemble, solve and classify; the contact fields are those of the web plane z = 0
+    if it cuts the section, else of the section's mid-plane (:func:`with_contact` moves them)."""
     if boundary not in BOUNDARIES:
         raise ValueError(f"boundary must be one of {', '.join(BOUNDARIES)}, not {boundary!r}")
     if not (isinstance(n_max, (int, np.integer)) and 0 <= n_max <= 20):
@@ -990,7 +1001,6 @@ def _compute(section: WheelSection, material: Material, element_size: float, n_m
         free = np.flatnonzero(mask)
     else:
         free = None
-    rc, cnodes, cw = _contact_weights(mesh, section, contact_z)
     orders, freqs, shapes = [], [], []
     k0 = 16
     for n in range(n_max + 1):
@@ -1009,22 +1019,55 @@ def _compute(section: WheelSection, material: Material, element_size: float, n_m
         fam.append(a)
         circ.append(b)
         frac.append(c)
-    cshape = np.einsum("a,kac->kc", cw, shp[:, cnodes, :])
     mass = float(_weight(0) * asm.Ms.sum())
+    z0 = 0.0 if section.z.min() < 0.0 < section.z.max() else 0.5 * (section.z.min() + section.z.max())
+    rc, cnodes, cw = _contact_weights(mesh, section, z0)
+    cshape = np.einsum("a,kac->kc", cw, shp[:, cnodes, :])
     return FEModes(section=section, material=material, mesh=mesh, boundary=boundary,
                    order=_ro(order, int), frequency_hz=_ro(freq), family=_ro(fam, object),
                    nodal_circles=_ro(circ, int), energy_fractions=_ro(np.array(frac)),
-                   shapes=_ro(shp), mass_kg=mass, contact_z=float(contact_z), contact_r=rc,
+                   shapes=_ro(shp), mass_kg=mass, contact_z=float(z0), contact_r=rc,
                    contact_shape=_ro(cshape), n_max=int(n_max), f_max=float(f_max))
+
+
+def with_contact(modes: FEModes, contact_z: float) -> FEModes:
+    """The same modes with the contact moved to ``contact_z`` (no new FE solve).
+
+    Only the contact fields change (``contact_z``, ``contact_r``, ``contact_shape``: the mode
+    shapes interpolated at the new point); mesh, frequencies and shapes are shared.
+
+    Parameters
+    ----------
+    modes : FEModes
+        Solved modes.
+    contact_z : float
+        Axial position of the contact from the web plane, m (on the tread).
+
+    Returns
+    -------
+    FEModes
+    """
+    rc, cnodes, cw = _contact_weights(modes.mesh, modes.section, float(contact_z))
+    cshape = np.einsum("a,kac->kc", cw, modes.shapes[:, cnodes, :])
+    return replace(modes, contact_z=float(contact_z), contact_r=rc, contact_shape=_ro(cshape))
 
 
 @register
 @functools.lru_cache(maxsize=4)
-def _cached(section_key, material: Material, element_size: float, n_max: int, f_max: float,
-            boundary: str, contact_z: float) -> FEModes:
+def _solved(section_key, material: Material, element_size: float, n_max: int, f_max: float,
+            boundary: str) -> FEModes:
     name, source, r, z = section_key
     section = WheelSection(np.array(r), np.array(z), name=name, source=source)
-    return _compute(section, material, element_size, n_max, f_max, boundary, contact_z)
+    return _solve_wheel(section, material, element_size, n_max, f_max, boundary)
+
+
+@register
+@functools.lru_cache(maxsize=16)
+def _cached(section_key, material: Material, element_size: float, n_max: int, f_max: float,
+            boundary: str, contact_z: float) -> FEModes:
+    # the FE solve is cached without the contact: a new contact offset only re-interpolates
+    return with_contact(_solved(section_key, material, element_size, n_max, f_max, boundary),
+                        contact_z)
 
 
 def wheel_fe_modes(section: WheelSection, material: Material | None = None, *,
@@ -1052,7 +1095,9 @@ def wheel_fe_modes(section: WheelSection, material: Material | None = None, *,
     Returns
     -------
     FEModes
-        Cached on the section geometry and every other argument (``railnoise_app.caches``).
+        Cached on the section geometry and every other argument (``railnoise_app.caches``);
+        the FE solve itself is cached without ``contact_z``, so a new contact position costs
+        only the interpolation of the shapes there (:func:`with_contact`).
     """
     material = material or Material()
     key = (section.name, tuple(section.source)) + section.key()
@@ -1120,6 +1165,59 @@ def kirchhoff_plate_frequency(lambda2: float, radius: float, thickness: float,
     return lambda2 / (2 * math.pi * radius**2) * math.sqrt(D / (rho * thickness))
 
 
+def _table_rows(modes: FEModes, max_modal_mass: float, min_hz: float):
+    """Rows (index, family, n, circles, radiation) of the modal-table export, by frequency."""
+    keep = np.flatnonzero(modes.flexible(min_hz))
+    mv = modes.vertical_modal_mass
+    dropped_mass, reindexed, rows = [], [], []
+    used = set()
+    # the modes that move the contact most get their own (family, n, circles) key first
+    for i in sorted(keep, key=lambda k: mv[k]):
+        fam = str(modes.family[i])
+        fam_out = "axial" if fam == "axial" else "radial"
+        rad = {"axial": "axial", "radial": "radial"}.get(fam, "none")
+        if not (mv[i] <= max_modal_mass):
+            dropped_mass.append(i)
+            continue
+        n, c = int(modes.order[i]), min(int(modes.nodal_circles[i]), 5)
+        if (fam_out, n, c) in used:
+            free = [k for k in range(6) if (fam_out, n, k) not in used]
+            if not free:
+                dropped_mass.append(i)
+                continue
+            c = min(free, key=lambda k: (abs(k - c), k))
+            reindexed.append((i, c))
+        used.add((fam_out, n, c))
+        rows.append((i, fam_out, n, c, rad))
+    rows.sort(key=lambda t: (modes.frequency_hz[t[0]], t[0]))
+    return rows, dropped_mass, reindexed
+
+
+def exported_mode_indices(modes: FEModes, *, max_modal_mass: float = 1e7,
+                          min_hz: float = 1.0) -> np.ndarray:
+    """Indices of the FE modes that :func:`modal_table_text` exports, in the table's row order.
+
+    Row j of the exported table (as read by
+    :func:`~railnoise_app.physics.wheel_modal.parse_wheel_modes_csv`, sorted by frequency) is
+    FE mode ``exported_mode_indices(modes)[j]``.
+
+    Parameters
+    ----------
+    modes : FEModes
+        FE modes (clamped hub).
+    max_modal_mass : float
+        Largest vertical modal mass exported, kg (as :func:`modal_table_text`).
+    min_hz : float
+        Modes at or below this frequency are rigid-body modes and left out.
+
+    Returns
+    -------
+    ndarray of int
+    """
+    rows, _, _ = _table_rows(modes, max_modal_mass, min_hz)
+    return np.array([r[0] for r in rows], dtype=int)
+
+
 def modal_table_text(modes: FEModes, *, damping_ratio=None, max_modal_mass: float = 1e7,
                      source_lines=(), min_hz: float = 1.0) -> str:
     """The flexible modes as a modal-wheel CSV (format of :mod:`~railnoise_app.physics.wheel_modal`).
@@ -1148,29 +1246,9 @@ def modal_table_text(modes: FEModes, *, damping_ratio=None, max_modal_mass: floa
     -------
     str
     """
-    keep = np.flatnonzero(modes.flexible(min_hz))
     zeta = default_damping(modes.order) if damping_ratio is None else np.asarray(damping_ratio, float)
     mv = modes.vertical_modal_mass
-    dropped_mass, reindexed, rows = [], [], []
-    used = set()
-    # the modes that move the contact most get their own (family, n, circles) key first
-    for i in sorted(keep, key=lambda k: mv[k]):
-        fam = str(modes.family[i])
-        fam_out = "axial" if fam == "axial" else "radial"
-        rad = {"axial": "axial", "radial": "radial"}.get(fam, "none")
-        if not (mv[i] <= max_modal_mass):
-            dropped_mass.append(i)
-            continue
-        n, c = int(modes.order[i]), min(int(modes.nodal_circles[i]), 5)
-        if (fam_out, n, c) in used:
-            free = [k for k in range(6) if (fam_out, n, k) not in used]
-            if not free:
-                dropped_mass.append(i)
-                continue
-            c = min(free, key=lambda k: (abs(k - c), k))
-            reindexed.append((i, c))
-        used.add((fam_out, n, c))
-        rows.append((i, fam_out, n, c, rad))
+    rows, dropped_mass, reindexed = _table_rows(modes, max_modal_mass, min_hz)
     sec, mat = modes.section, modes.material
     hub, rim = sec.parts()
     m = modes.mesh
@@ -1221,7 +1299,7 @@ def modal_table_text(modes: FEModes, *, damping_ratio=None, max_modal_mass: floa
     lines.append(f"# geometry: radius_m = {modes.contact_r:.4f}; tread_width_m = {tread:.4f}; "
                  f"hub_radius_m = {hub:.4f}; tyre_mass_kg = {tyre:.1f}; web_mass_kg = {web:.1f}")
     lines.append("family,nodal_diameters,nodal_circles,frequency_hz,modal_mass_kg,damping_ratio,radiation_model")
-    for i, fam_out, n, c, rad in sorted(rows, key=lambda t: modes.frequency_hz[t[0]]):
+    for i, fam_out, n, c, rad in rows:
         lines.append(f"{fam_out},{n},{c},{modes.frequency_hz[i]:.1f},{max(mv[i], 0.1):.4g},"
                      f"{zeta[i]:.3g},{rad}")
     return "\n".join(lines) + "\n"
@@ -1230,12 +1308,24 @@ def modal_table_text(modes: FEModes, *, damping_ratio=None, max_modal_mass: floa
 # --------------------------------------------------------------------------------------------
 # radiation by the axisymmetric BEM (issue 12; physics/bem_axi.py)
 # --------------------------------------------------------------------------------------------
-def section_boundary_elements(mesh: SectionMesh, subdivide: int = 1):
+#: How the BEM treats the bore: ``plugged`` (default) — the axle fills it: the bore face is not
+#: a radiating surface and the hub's side faces are continued to the axis by rigid, motionless
+#: discs (the axle's cut ends, zero normal velocity); ``open`` — the bare wheel with an open
+#: hole (the bore is a duct through the hub, whose resonances, e.g. open–open at c/2L ≈ 1 kHz
+#: and the n = 1 cut-on at 1.84 c/(2π r_bore) ≈ 1.06 kHz for the 920 mm wheel, are not the
+#: wheel's).
+BORE_MODELS = ("plugged", "open")
+
+
+def section_boundary_elements(mesh: SectionMesh, subdivide: int = 1, bore: str = "plugged"):
     """Boundary elements of the FE section mesh for :mod:`railnoise_app.physics.bem_axi`.
 
     The boundary edges of the quadratic triangles (edges used by one element only, in the
     triangle's counter-clockwise sense, so the outward normal is ``(t_z, −t_r)``), each split
-    into ``subdivide`` straight BEM elements.
+    into ``subdivide`` straight BEM elements. With ``bore = "plugged"`` the edges on the bore
+    (both corners at the smallest radius) are replaced by two radial lines from the bore's
+    ends to the axis (elements of about the FE element size, ``subdivide`` per size), see
+    :data:`BORE_MODELS`.
 
     Parameters
     ----------
@@ -1243,13 +1333,16 @@ def section_boundary_elements(mesh: SectionMesh, subdivide: int = 1):
         The FE mesh of the section.
     subdivide : int
         BEM elements per FE boundary edge (≥ 1).
+    bore : {"plugged", "open"}
+        Treatment of the bore.
 
     Returns
     -------
     boundary : AxiBoundary
         The BEM elements.
     edge_nodes : ndarray
-        (n_bem, 3) FE node indices (start corner, mid-edge node, end corner) of the parent edge.
+        (n_bem, 3) FE node indices (start corner, mid-edge node, end corner) of the parent edge;
+        −1 for the plug elements (no FE surface: zero velocity).
     t_range : ndarray
         (n_bem, 2) parameter range of the BEM element on its parent edge (t ∈ [−1, 1] from
         the start to the end corner).
@@ -1259,11 +1352,35 @@ def section_boundary_elements(mesh: SectionMesh, subdivide: int = 1):
     s = int(subdivide)
     if s < 1:
         raise ValueError(f"subdivide must be an integer >= 1, not {subdivide!r}")
+    if bore not in BORE_MODELS:
+        raise ValueError(f"bore must be one of {', '.join(BORE_MODELS)}, not {bore!r}")
     el = mesh.elements
     edges = np.vstack([el[:, [0, 3, 1]], el[:, [1, 4, 2]], el[:, [2, 5, 0]]])  # (start, mid, end)
     key = np.sort(edges[:, [0, 2]], axis=1)
     _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     bedges = edges[cnt[np.asarray(inv).ravel()] == 1]
+    plug_start, plug_end = np.zeros((0, 2)), np.zeros((0, 2))
+    if bore == "plugged":
+        r = mesh.nodes[:, 0]
+        rmin = r.min()
+        tol = 1e-9 * max(1.0, rmin)
+        on_bore = (r[bedges[:, 0]] <= rmin + tol) & (r[bedges[:, 2]] <= rmin + tol)
+        if np.any(on_bore):
+            zb = mesh.nodes[bedges[on_bore]][:, [0, 2], 1]
+            # the bore runs (with the body on its left) from its first to its last corner
+            up = zb[:, 1] > zb[:, 0]
+            if not (np.all(up) or not np.any(up)):
+                raise MeshError("the bore of the section is not one straight face at the smallest radius")
+            z1, z2 = (zb.min(), zb.max()) if np.all(up) else (zb.max(), zb.min())
+            m = max(1, int(math.ceil(rmin / mesh.element_size - 1e-9))) * s
+            t = np.linspace(0.0, 1.0, m + 1)
+            rr = rmin * (1.0 - t)  # rmin → 0
+            a1 = np.c_[rr[:-1], np.full(m, z1)]  # (rmin, z1) → (0, z1)
+            b1 = np.c_[rr[1:], np.full(m, z1)]
+            a2 = np.c_[rr[::-1][:-1], np.full(m, z2)]  # (0, z2) → (rmin, z2)
+            b2 = np.c_[rr[::-1][1:], np.full(m, z2)]
+            plug_start, plug_end = np.vstack([a1, a2]), np.vstack([b1, b2])
+            bedges = bedges[~on_bore]
     t = np.linspace(-1.0, 1.0, s + 1)
     t0 = np.tile(t[:-1], len(bedges))
     t1 = np.tile(t[1:], len(bedges))
@@ -1272,10 +1389,14 @@ def section_boundary_elements(mesh: SectionMesh, subdivide: int = 1):
     pb = mesh.nodes[nodes3[:, 2]]
     start = pa + (0.5 * (t0 + 1.0))[:, None] * (pb - pa)
     end = pa + (0.5 * (t1 + 1.0))[:, None] * (pb - pa)
-    return AxiBoundary(start, end), nodes3, np.c_[t0, t1]
+    npl = plug_start.shape[0]
+    start, end = np.vstack([start, plug_start]), np.vstack([end, plug_end])
+    nodes3 = np.vstack([nodes3, -np.ones((npl, 3), dtype=nodes3.dtype)])
+    tr = np.vstack([np.c_[t0, t1], np.tile([-1.0, 1.0], (npl, 1))])
+    return AxiBoundary(start, end), nodes3, tr
 
 
-def mode_normal_velocity(modes: FEModes, index=None, *, subdivide: int = 1):
+def mode_normal_velocity(modes: FEModes, index=None, *, subdivide: int = 1, bore: str = "plugged"):
     """Normal-displacement amplitudes of modes on the BEM boundary elements.
 
     ``U_n = U_r n_r + U_z n_z`` (the circumferential U_θ is tangential), interpolated with the
@@ -1291,6 +1412,8 @@ def mode_normal_velocity(modes: FEModes, index=None, *, subdivide: int = 1):
         Modes to take (default all).
     subdivide : int
         BEM elements per FE boundary edge.
+    bore : {"plugged", "open"}
+        Treatment of the bore (:data:`BORE_MODELS`); the plug elements have zero velocity.
 
     Returns
     -------
@@ -1300,7 +1423,9 @@ def mode_normal_velocity(modes: FEModes, index=None, *, subdivide: int = 1):
         (n_bem, n_selected) normal-displacement amplitudes (mass-normalised shapes), m/√kg.
     """
     idx = np.arange(len(modes)) if index is None else np.atleast_1d(np.asarray(index, dtype=int))
-    bnd, nodes3, tr = section_boundary_elements(modes.mesh, subdivide)
+    bnd, nodes3, tr = section_boundary_elements(modes.mesh, subdivide, bore)
+    plug = nodes3[:, 0] < 0
+    nodes3 = np.where(plug[:, None], 0, nodes3)
     nrm = bnd.normals
     g, gw = np.polynomial.legendre.leggauss(4)
     un = np.zeros((bnd.n_elements, idx.size))
@@ -1318,15 +1443,19 @@ def mode_normal_velocity(modes: FEModes, index=None, *, subdivide: int = 1):
         r = 0.5 * (1.0 - t) * ra + 0.5 * (1.0 + t) * rb
         un += (w * r)[:, None] * (U[:, :, 0] * nrm[:, 0] + U[:, :, 2] * nrm[:, 1]).T
         wsum += w * r
-    return bnd, un / wsum[:, None]
+    un = un / wsum[:, None]
+    un[plug] = 0.0
+    return bnd, un
 
 
 def mode_radiation_efficiency(modes: FEModes, frequency_hz, index=None, *,
-                              sound_speed: float = 343.0, chief=12, subdivide: int = 1) -> np.ndarray:
+                              sound_speed: float = 343.0, chief=12, subdivide: int = 1,
+                              bore: str = "plugged") -> np.ndarray:
     """Radiation efficiency of FE wheel modes by the axisymmetric BEM (issue 12).
 
     Each mode radiates with its own surface normal velocity ``iω U_n(r, z) cos nθ`` over the
-    whole surface of the wheel (hub bore included; no axle, no rail, free field); ``σ =
+    whole surface of the wheel (the bore plugged by a motionless axle stub by default, see
+    :data:`BORE_MODELS`; no rail, free field); ``σ =
     W/(ρc S ⟨v²⟩)`` with S the whole surface and ⟨v²⟩ the exact surface mean square of the
     mode (:func:`railnoise_app.physics.bem_axi.radiation_efficiency`; CHIEF points against
     irregular frequencies). One BEM assembly per frequency serves all orders and modes.
@@ -1348,6 +1477,8 @@ def mode_radiation_efficiency(modes: FEModes, frequency_hz, index=None, *,
     subdivide : int
         BEM elements per FE boundary edge (the FE edge ≈ element_size, 8 mm by default:
         ≥ 8 elements per wavelength up to 5 kHz).
+    bore : {"plugged", "open"}
+        Treatment of the bore (:data:`BORE_MODELS`).
 
     Returns
     -------
@@ -1363,7 +1494,7 @@ def mode_radiation_efficiency(modes: FEModes, frequency_hz, index=None, *,
     if not (math.isfinite(sound_speed) and sound_speed > 0):
         raise ValueError(f"sound_speed must be > 0 m/s, not {sound_speed!r}")
     idx = np.arange(len(modes)) if index is None else np.atleast_1d(np.asarray(index, dtype=int))
-    bnd, un = mode_normal_velocity(modes, idx, subdivide=subdivide)
+    bnd, un = mode_normal_velocity(modes, idx, subdivide=subdivide, bore=bore)
     A = bnd.ring_weights
     norm2 = (un ** 2 * A[:, None]).sum(axis=0)
     full2 = np.einsum("kac,a->k", modes.shapes[idx] ** 2, np.ones(modes.mesh.n_nodes))

@@ -84,7 +84,7 @@ class InteractionView(ModelWatcher):
                 "spectrum": self._spectrum_figure()}
 
     def _force_figure(self) -> LiveFigure:
-        fig = new_figure("Contact force (dotted: start of the analysis window)", TIME.label,
+        fig = new_figure("Contact force (dotted: analysis window starts)", TIME.label,
                          FORCE.label, height=280)
         src = ColumnDataSource({TIME.name: [], FORCE.name: []})
         line = add_line(fig, src, TIME.name, FORCE.name, "Contact force")
@@ -118,7 +118,7 @@ class InteractionView(ModelWatcher):
         return LiveFigure(self, fig, update)
 
     def _spectrum_figure(self) -> LiveFigure:
-        fig = new_figure("Contact force spectrum, sleeper-passing harmonics marked", SFREQ.label,
+        fig = new_figure("Contact force spectrum, sleeper passing n·V/d marked", SFREQ.label,
                          SPEC.label, x_log=True, x_range=(SPEC_F_MIN, SPEC_F_MAX), height=280)
         src = ColumnDataSource({SFREQ.name: [], SPEC.name: []})
         line = add_line(fig, src, SFREQ.name, SPEC.name, "Contact force")

@@ -40,6 +40,8 @@ LISTEN_EXCITATIONS = ("both", "roughness")
 #: Their titles on the page.
 LISTEN_LABELS = {"both": "With parametric excitation (moving wheel over the sleepers, with roughness)",
                  "roughness": "Without parametric excitation (moving irregularity, roughness only)"}
+#: Their names in the spectrogram titles (short: the titles fit a 1024 px wide window).
+SPECTROGRAM_NAMES = {"both": "with parametric excitation", "roughness": "roughness only"}
 #: Peak of the louder variant in the players, fraction of int16 full scale (−1 dBFS).
 LISTEN_PEAK = 10.0 ** (-1.0 / 20.0)
 #: Sample rate of the players and downloads, Hz (nothing is rendered above ≈ 5.6 kHz).
@@ -248,8 +250,8 @@ class ListenView(OnDemand, param.Parameterized):
         return {e: self._spectrogram_figure(e, mapper) for e in LISTEN_EXCITATIONS}
 
     def _spectrogram_figure(self, excitation, mapper) -> LiveFigure:
-        fig = new_figure(f"Spectrogram: {excitation} (PSD level, Hann 512 samples)", STIME.label,
-                         SFREQ_HZ.label, height=260)
+        name = SPECTROGRAM_NAMES.get(excitation, excitation)
+        fig = new_figure(f"Spectrogram, {name} (Hann 512)", STIME.label, SFREQ_HZ.label, height=260)
         src = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
         fig.image(image="image", x="x", y="y", dw="dw", dh="dh", source=src, color_mapper=mapper)
         fig.add_layout(ColorBar(color_mapper=mapper, title=SLEVEL.label), "right")

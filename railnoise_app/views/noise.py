@@ -75,7 +75,7 @@ class NoiseView(ModelWatcher):
         return {"power": self._power_figure(), "roughness": self._roughness_figure()}
 
     def _power_figure(self) -> LiveFigure:
-        fig = new_figure("One-third-octave sound power by component (A-weighted totals above)",
+        fig = new_figure("Sound power by component, one-third-octave bands",
                          BAND.label, POWER.label, x_log=True)
         sources = [ColumnDataSource({BAND.name: [], POWER.name: []}) for _ in COMPONENTS]
         lines = [add_line(fig, src, BAND.name, POWER.name, c.capitalize(), i,

@@ -26,6 +26,7 @@ from ..results import PassbyResult
 from . import ModelWatcher, plots, scenario_models
 from .live import LiveFigure, add_hover, add_line, new_figure, place_legend, vspan
 from .plots import BAND, LAF, PTIME, RECEIVER_LABELS, RLEVEL
+from .labels import value_name
 
 __all__ = ["PassbyView", "PASSBY_NUMBERS"]
 
@@ -78,7 +79,8 @@ class PassbyView(ModelWatcher):
         return (f"{r.n_axles} axles, train {r.train_length_m:g} m at {r.speed_mps:g} m/s "
                 f"({r.speed_mps * 3.6:.0f} km/h): T_p = {r.pass_by_time_s:.2f} s. Receiver "
                 f"{rec.distance:g} m from the track centre, {rec.height:g} m above the rail head, "
-                f"ground {rec.ground}, directivity {rec.directivity}. TEL of the wheels "
+                f"{value_name('receiver', 'ground', rec.ground).lower()}, "
+                f"{value_name('receiver', 'directivity', rec.directivity).lower()} directivity. TEL of the wheels "
                 f"{r.component_tel_db['wheel']:.1f}, rails {r.component_tel_db['rail']:.1f}, "
                 f"sleepers {r.component_tel_db['sleeper']:.1f} dB(A).")
 
@@ -107,7 +109,7 @@ class PassbyView(ModelWatcher):
         return {"level": self._level_figure(), "spectrum": self._spectrum_figure()}
 
     def _level_figure(self) -> LiveFigure:
-        fig = new_figure("Pass-by: L_AF(t) at the receiver (dashed: the front and the end pass)",
+        fig = new_figure("Pass-by: L_AF(t) at the receiver (dashed: front, end pass)",
                          PTIME.label, LAF.label)
         src = ColumnDataSource({PTIME.name: [], LAF.name: []})
         line = add_line(fig, src, PTIME.name, LAF.name, None)
@@ -122,7 +124,7 @@ class PassbyView(ModelWatcher):
         return LiveFigure(self, fig, update)
 
     def _spectrum_figure(self) -> LiveFigure:
-        fig = new_figure("One-third-octave band L_eq over T_p at the receiver", BAND.label,
+        fig = new_figure("One-third-octave L_eq over T_p at the receiver", BAND.label,
                          RLEVEL.label, x_log=True)
         sources = {k: ColumnDataSource({BAND.name: [], RLEVEL.name: []}) for k in RECEIVER_LABELS}
         lines = [add_line(fig, src, BAND.name, RLEVEL.name, RECEIVER_LABELS[k], i)

@@ -39,7 +39,7 @@ import holoviews as hv
 import numpy as np
 
 from . import dim
-from .live import plot_array
+from .live import FREQUENCY_TICKS_HZ, plot_array
 
 __all__ = [
     "receptance_map_data", "receptance_map_plot", "receptance_data", "receptance_plot",
@@ -52,6 +52,7 @@ __all__ = [
     "wheel_receptance_plot", "WHEEL_COMPONENTS", "WHEEL_LABELS", "WHEEL_F_MIN",
     "WHEEL_N_FREQUENCIES", "passby_level_data", "passby_level_plot", "passby_spectrum_data",
     "passby_spectrum_plot", "spectrogram_data", "spectrogram_plot", "SPECTROGRAM_F_MAX",
+    "LEGEND_POSITION", "FREQUENCY_TICKS", "PADDING",
 ]
 
 #: Time histories are decimated (min/max per bin: the envelope is kept) to at most this many
@@ -94,6 +95,15 @@ EQUIVALENT_LABEL, INPUT_LABEL = "Equivalent roughness (Eq. 5)", "Input roughness
 PASSING_LABEL = "Sleeper passing n·V/d"
 
 _SIZE = dict(width=700, height=300)
+#: Legends of the overlays: outside the plot, under it (they never cover data).
+LEGEND_POSITION = "bottom"
+#: Axis padding of the curve plots (fraction of the data span at each end: end points are not
+#: drawn on the frame).
+PADDING = 0.04
+_CURVES = dict(_SIZE, padding=PADDING)
+#: Ticks of every log-frequency axis (Hz, labelled 20 … 1k … 5k), as the live figures'.
+FREQUENCY_TICKS = [(f, f"{f / 1000:g}k" if f >= 1000 else f"{f:g}") for f in FREQUENCY_TICKS_HZ]
+_LOGF = dict(logx=True, xticks=FREQUENCY_TICKS)
 
 
 def _f32(a) -> np.ndarray:
@@ -219,7 +229,7 @@ def receptance_data(result, positions: Sequence[float] | None = None,
 
 def _receptance_overlay(data: dict) -> hv.NdOverlay:
     f = data["frequency"]
-    return hv.NdOverlay({label: hv.Curve((f, mag), FREQ, MAG).opts(logx=True)
+    return hv.NdOverlay({label: hv.Curve((f, mag), FREQ, MAG).opts(**_LOGF)
                          for label, mag in zip(data["labels"], data["receptance_db"])},
                         kdims=[CURVE], sort=False)
 
@@ -243,7 +253,7 @@ def receptance_plot(result, positions: Sequence[float] | None = None,
         Curves keyed by their legend label (``Force position``).
     """
     return _receptance_overlay(receptance_data(result, positions, labels)).opts(
-        legend_position="bottom_left", title="|α| at the force positions", **_SIZE)
+        legend_position=LEGEND_POSITION, title="|α| at the force positions", **_CURVES)
 
 
 def receptance_cut_data(result, frequency: float) -> dict:
@@ -289,7 +299,7 @@ def receptance_cut_plot(result, frequency: float) -> hv.Curve:
     -------
     holoviews.Curve
     """
-    return _cut_curve(receptance_cut_data(result, frequency)).opts(**_SIZE)
+    return _cut_curve(receptance_cut_data(result, frequency)).opts(**_CURVES)
 
 
 def decay_rate_data(result) -> dict:
@@ -321,7 +331,7 @@ def decay_rate_data(result) -> dict:
 
 def _decay_overlay(data: dict) -> hv.Overlay:
     f = data["frequency"]
-    return hv.Overlay([hv.Curve((f, v), FREQ, DECAY, label=k).opts(logx=True)
+    return hv.Overlay([hv.Curve((f, v), FREQ, DECAY, label=k).opts(**_LOGF)
                        for k, v in data.items() if k != "frequency"])
 
 
@@ -337,7 +347,8 @@ def decay_rate_plot(result) -> hv.Overlay:
     -------
     holoviews.Overlay
     """
-    return _decay_overlay(decay_rate_data(result)).opts(title="Track decay rate", **_SIZE)
+    return _decay_overlay(decay_rate_data(result)).opts(
+        title="Track decay rate", legend_position=LEGEND_POSITION, **_CURVES)
 
 
 # -- interaction (SimulationResult) ----------------------------------------------------------
@@ -429,7 +440,8 @@ def force_plot(result, *, window: bool = False, max_points: int | None = MAX_TIM
         The force curve and a ``VLine`` at the analysis start.
     """
     d = force_data(result, window=window, max_points=max_points)
-    return (_force_curve(d, label) * _start_line(d)).opts(title="Contact force", **_SIZE)
+    return (_force_curve(d, label) * _start_line(d)).opts(
+        title="Contact force", legend_position=LEGEND_POSITION, **_CURVES)
 
 
 def displacement_data(result, *, window: bool = False, max_points: int | None = MAX_TIME_POINTS) -> dict:
@@ -482,7 +494,8 @@ def displacement_plot(result, *, window: bool = False, max_points: int | None = 
         Wheel, rail and a ``VLine``.
     """
     d = displacement_data(result, window=window, max_points=max_points)
-    return (_displacement_overlay(d) * _start_line(d, DISP)).opts(title="Wheel and rail displacement", **_SIZE)
+    return (_displacement_overlay(d) * _start_line(d, DISP)).opts(
+        title="Wheel and rail displacement", legend_position=LEGEND_POSITION, **_CURVES)
 
 
 def force_spectrum_data(result, *, harmonics: int = N_HARMONICS, f_min: float = SPEC_F_MIN,
@@ -531,14 +544,14 @@ def force_spectrum_data(result, *, harmonics: int = N_HARMONICS, f_min: float = 
 
 
 def _spectrum_curve(data: dict, label: str = "Contact force") -> hv.Curve:
-    return hv.Curve((data["frequency"], data["force_spectrum"]), SFREQ, SPEC, label=label).opts(logx=True)
+    return hv.Curve((data["frequency"], data["force_spectrum"]), SFREQ, SPEC, label=label).opts(**_LOGF)
 
 
 def _passing_path(data: dict) -> hv.Path:
     y = data["level_range"]
     paths = [{SFREQ.name: np.array([x, x], np.float32), SPEC.name: y} for x in data["harmonics"]]
     return hv.Path(paths, kdims=[SFREQ, SPEC], label=PASSING_LABEL).opts(
-        color="firebrick", line_dash="dashed", line_width=1, alpha=0.7, logx=True)
+        color="firebrick", line_dash="dashed", line_width=1, alpha=0.7, **_LOGF)
 
 
 def force_spectrum_plot(result, *, harmonics: int = N_HARMONICS, f_min: float = SPEC_F_MIN,
@@ -569,7 +582,8 @@ def force_spectrum_plot(result, *, harmonics: int = N_HARMONICS, f_min: float = 
     d = force_spectrum_data(result, harmonics=harmonics, f_min=f_min, f_max=f_max, max_points=max_points)
     parts = [_spectrum_curve(d, label)] + ([_passing_path(d)] if len(d["harmonics"]) else [])
     return hv.Overlay(parts).opts(
-        title="Contact force spectrum, sleeper-passing harmonics marked", **_SIZE)
+        title="Contact force spectrum, sleeper passing n·V/d marked", legend_position=LEGEND_POSITION,
+        **_CURVES)
 
 
 # -- noise ----------------------------------------------------------------------------------
@@ -604,7 +618,7 @@ def band_power_data(result, components: Sequence[str] = COMPONENTS) -> dict:
 def _power_overlay(data: dict) -> hv.Overlay:
     fc = data["band_centre"]
     return hv.Overlay([hv.Curve((fc, v), BAND, POWER, label=c.capitalize()).opts(
-        logx=True, line_width=3 if c == "total" else 2) for c, v in data.items() if c != "band_centre"])
+        **_LOGF, line_width=3 if c == "total" else 2) for c, v in data.items() if c != "band_centre"])
 
 
 def band_power_plot(result, components: Sequence[str] = COMPONENTS) -> hv.Overlay:
@@ -625,7 +639,7 @@ def band_power_plot(result, components: Sequence[str] = COMPONENTS) -> hv.Overla
     """
     sp = _sound_power_of(result)
     return _power_overlay(band_power_data(result, components)).opts(
-        legend_position="bottom_right", title=f"Sound power, total {sp.total_dba:.1f} dB(A) re 1 pW", **_SIZE)
+        legend_position=LEGEND_POSITION, title=f"Sound power, total {sp.total_dba:.1f} dB(A) re 1 pW", **_CURVES)
 
 
 def roughness_data(result) -> dict:
@@ -654,7 +668,7 @@ def _roughness_overlay(data: dict) -> hv.Overlay:
     curves = [hv.Curve((data["band_centre"], data["equivalent"]), BAND, ROUGH, label=EQUIVALENT_LABEL)]
     if "input" in data:
         curves.append(hv.Curve((data["input_band_centre"], data["input"]), BAND, ROUGH, label=INPUT_LABEL))
-    return hv.Overlay([c.opts(logx=True) for c in curves])
+    return hv.Overlay([c.opts(**_LOGF) for c in curves])
 
 
 def roughness_plot(result) -> hv.Overlay:
@@ -670,7 +684,7 @@ def roughness_plot(result) -> hv.Overlay:
     holoviews.Overlay
     """
     return _roughness_overlay(roughness_data(result)).opts(
-        legend_position="bottom_left", title="Equivalent roughness vs input roughness", **_SIZE)
+        legend_position=LEGEND_POSITION, title="Equivalent roughness vs input roughness", **_CURVES)
 
 
 # -- FE wheel ---------------------------------------------------------------------------------
@@ -738,7 +752,7 @@ def wheel_receptance_data(wheel, frequency_hz=None) -> dict:
 
 def _wheel_overlay(data: dict) -> hv.Overlay:
     f = data["frequency"]
-    return hv.Overlay([hv.Curve((f, data[c]), WFREQ, WMAG, label=WHEEL_LABELS[c]).opts(logx=True)
+    return hv.Overlay([hv.Curve((f, data[c]), WFREQ, WMAG, label=WHEEL_LABELS[c]).opts(**_LOGF)
                        for c in WHEEL_COMPONENTS])
 
 
@@ -761,7 +775,7 @@ def wheel_receptance_plot(wheel, frequency_hz=None) -> hv.Overlay:
     holoviews.Overlay
     """
     return _wheel_overlay(wheel_receptance_data(wheel, frequency_hz)).opts(
-        legend_position="bottom_left", title="FE wheel: receptance at the contact", **_SIZE)
+        legend_position=LEGEND_POSITION, title="FE wheel: receptance at the contact", **_CURVES)
 
 
 # -- pass-by and auralisation -----------------------------------------------------------------
@@ -818,7 +832,8 @@ def passby_level_plot(result, max_points: int | None = MAX_TIME_POINTS) -> hv.Ov
     marks = [hv.VLine(0.0).opts(color="gray", line_dash="dashed"),
              hv.VLine(d["pass_by_time"]).opts(color="gray", line_dash="dashed")]
     return hv.Overlay([curve, *marks]).opts(
-        title=f"Pass-by: L_pAeq,Tp {d['laeq_tp']:.1f} dB(A), L_AFmax {d['lafmax']:.1f} dB(A)", **_SIZE)
+        title=f"Pass-by: L_pAeq,Tp {d['laeq_tp']:.1f} dB(A), L_AFmax {d['lafmax']:.1f} dB(A)",
+        legend_position=LEGEND_POSITION, **_CURVES)
 
 
 def passby_spectrum_data(result) -> dict:
@@ -853,9 +868,9 @@ def passby_spectrum_plot(result) -> hv.Overlay:
     holoviews.Overlay
     """
     d = passby_spectrum_data(result)
-    return hv.Overlay([hv.Curve((d["band_centre"], d[k]), BAND, RLEVEL, label=lab).opts(logx=True)
+    return hv.Overlay([hv.Curve((d["band_centre"], d[k]), BAND, RLEVEL, label=lab).opts(**_LOGF)
                        for k, lab in RECEIVER_LABELS.items()]).opts(
-        legend_position="bottom_right", title="One-third-octave spectrum at the receiver", **_SIZE)
+        legend_position=LEGEND_POSITION, title="One-third-octave spectrum at the receiver", **_CURVES)
 
 
 def spectrogram_data(result, nperseg: int = 512, f_max: float = SPECTROGRAM_F_MAX) -> dict:

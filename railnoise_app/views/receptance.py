@@ -12,15 +12,24 @@ from bokeh.palettes import Viridis256
 from ..models.track import Track
 from . import ModelWatcher, scenario_models
 from . import plots
-from .live import LiveFigure, add_hover, add_line, log10_hover_formatter, new_figure, place_legend, vspan
+from .live import (LiveFigure, add_hover, add_line, log10_hover_formatter, new_figure, padded_range,
+                   place_legend, vspan)
 from .plots import BAYPOS, CURVE, CUT, DECAY, FREQ, LOGFREQ, MAG, MAP_TICKS, POS  # noqa: F401
 
-__all__ = ["ReceptanceView", "FIG1_POSITIONS"]
+__all__ = ["ReceptanceView", "FIG1_POSITIONS", "FIG2_SEED_HZ"]
 
 F_MIN, F_MAX = 20.0, 5000.0
 
-#: Seed Fig. 1 force positions: label → position in m (None = mid-span d/2).
+#: Longest title line of the figures that share a row (Fig. 1 and Fig. 2) [characters].
+ROW_TITLE_CHARS = 26
+
+#: Seed Fig. 1 force positions: name → position in m (None = mid-span d/2); the legend names
+#: them by :func:`.plots.position_label` ("above a sleeper (x = 0 m)", "x = 0.1 m", …).
 FIG1_POSITIONS = {"above a sleeper": 0.0, "0.1 m": 0.1, "0.2 m": 0.2, "mid-span": None}
+
+#: The seed's Fig. 2 frequencies [Hz]: (a) below and (b) at the pinned–pinned resonance; always
+#: drawn as grey dashed references in the live Fig. 2, whatever the slider's frequency.
+FIG2_SEED_HZ = (350.0, 1060.0)
 
 
 class ReceptanceView(ModelWatcher):
@@ -67,11 +76,22 @@ class ReceptanceView(ModelWatcher):
     def fig1_data(self) -> dict:
         """Seed Fig. 1 (:func:`.plots.receptance_data`): ``frequency`` [Hz], ``receptance_db``
         [dB re 1 m/N] (one row per force position), ``labels``."""
-        return plots.receptance_data(self.result["fig1"], labels=list(FIG1_POSITIONS))
+        return plots.receptance_data(self.result["fig1"])
 
     def _cut_result(self):
         x = np.linspace(0.0, self.track.sleeper_spacing, 61)
         return self.track.receptance([self.frequency], x)
+
+    def fig2_reference_data(self) -> dict:
+        """The seed's two Fig. 2 cuts (:data:`FIG2_SEED_HZ`, drawn grey and dashed under the
+        slider's cut so that Fig. 2(a) and 2(b) are seen together): ``position`` [m] and one
+        ``receptance_db`` array [dB re 1 m/N] per frequency, keyed ``"350 Hz"``, ``"1060 Hz"``."""
+        x = np.linspace(0.0, self.track.sleeper_spacing, 61)
+        r = self.track.receptance(list(FIG2_SEED_HZ), x)
+        out = {"position": plots.receptance_cut_data(r, FIG2_SEED_HZ[0])["position"]}
+        for f in FIG2_SEED_HZ:
+            out[f"{f:.0f} Hz"] = plots.receptance_cut_data(r, f)["receptance_db"]
+        return out
 
     def fig2_data(self) -> dict:
         """Seed Fig. 2 at ``frequency`` (:func:`.plots.receptance_cut_data`) over 61 points:
@@ -92,7 +112,7 @@ class ReceptanceView(ModelWatcher):
     @param.depends("revision")
     def fig1_element(self) -> hv.NdOverlay:
         """Seed Fig. 1: |α| vs frequency above a sleeper, at 0.1 m, 0.2 m and mid-span."""
-        return plots.receptance_plot(self.result["fig1"], labels=list(FIG1_POSITIONS))
+        return plots.receptance_plot(self.result["fig1"])
 
     @param.depends("revision", "frequency")
     def fig2_element(self) -> hv.Curve:
@@ -111,14 +131,14 @@ class ReceptanceView(ModelWatcher):
         Each is built once and refilled in place after every recompute (``frequency`` moves
         only the markers and Fig. 2).
         """
-        hz = Range1d(F_MIN, F_MAX)  # the Hz axes of Fig. 1 and the decay rate are linked
+        hz = padded_range(F_MIN, F_MAX, log=True)  # the Hz axes of Fig. 1 and the decay rate are linked
         return {"map": self._map_figure(), "fig1": self._fig1_figure(hz),
                 "fig2": self._fig2_figure(), "decay": self._decay_figure(hz)}
 
     def _map_figure(self) -> LiveFigure:
         lo, hi = float(np.log10(F_MIN)), float(np.log10(F_MAX))
         fig = new_figure("Point receptance |α| in the bay", LOGFREQ.label, POS.label,
-                         x_range=(lo, hi), height=320)
+                         x_range=(lo, hi), height=320, x_padding=0.0)
         fig.y_range = Range1d(0.0, self.track.sleeper_spacing)
         fig.xaxis.ticker = FixedTicker(ticks=[t for t, _ in MAP_TICKS])
         fig.xaxis.major_label_overrides = {t: label for t, label in MAP_TICKS}
@@ -150,9 +170,10 @@ class ReceptanceView(ModelWatcher):
 
     def _fig1_figure(self, x_range=(F_MIN, F_MAX)) -> LiveFigure:
         fig = new_figure("Fig. 1: |α| at four force positions", FREQ.label, MAG.label, x_log=True,
-                         x_range=x_range)
+                         x_range=x_range, title_chars=ROW_TITLE_CHARS)
         sources, lines = [], []
-        for i, label in enumerate(FIG1_POSITIONS):
+        d = self.track.sleeper_spacing  # the legend's labels as the data will name them
+        for i, label in enumerate(plots.position_label(x, d) for x in self.fig1_positions().values()):
             src = ColumnDataSource({FREQ.name: [], MAG.name: []})
             lines.append(add_line(fig, src, FREQ.name, MAG.name, label, i))
             sources.append(src)
@@ -175,9 +196,15 @@ class ReceptanceView(ModelWatcher):
         return live
 
     def _fig2_figure(self) -> LiveFigure:
-        fig = new_figure("Fig. 2: |α| across the bay at the chosen frequency", BAYPOS.label, CUT.label)
+        fig = new_figure("Fig. 2: |α| across the bay", BAYPOS.label, CUT.label,
+                         title_chars=ROW_TITLE_CHARS)
         src = ColumnDataSource({BAYPOS.name: [], CUT.name: []})
         line = add_line(fig, src, BAYPOS.name, CUT.name, "cut")
+        keys = [f"{f:.0f} Hz" for f in FIG2_SEED_HZ]
+        ref = ColumnDataSource({BAYPOS.name: [], **{k: [] for k in keys}})
+        for k, dash in zip(keys, ("dashed", "dotdash")):
+            add_line(fig, ref, BAYPOS.name, k, f"seed {k}", color="#666666", line_dash=dash,
+                     line_width=1.5, level="underlay")
         add_hover(fig, [line], [(BAYPOS.label, "@bay_position{0.000}"), (CUT.label, "@receptance_db_cut{0.00}")])
         place_legend(fig, "top_right")
         legend = fig.legend[0]
@@ -186,6 +213,11 @@ class ReceptanceView(ModelWatcher):
             d = self.fig2_data()
             src.data = {BAYPOS.name: d["position"], CUT.name: d["receptance_db"]}
             legend.items[0].label = value(f"{d['frequency']:.0f} Hz")
+
+        def update_reference():
+            d = self.fig2_reference_data()
+            ref.data = {BAYPOS.name: d["position"], **{k: d[k] for k in keys}}
+        LiveFigure(self, fig, update_reference)
         return LiveFigure(self, fig, update, depends=("revision", "frequency"))
 
     def _decay_figure(self, x_range=(F_MIN, F_MAX)) -> LiveFigure:

@@ -5,6 +5,11 @@
 parameter), so the dashboard creates the view inactive: it computes when its page is shown. The
 receptance is evaluated on :data:`~.plots.WHEEL_N_FREQUENCIES` log-spaced frequencies
 (:func:`.plots.wheel_receptance_data`, shared by the live figure and the HoloViews element).
+The section with its mesh and the deformed section of the chosen mode (``mode``, drawn with the
+largest displacement ``mode_scale``) come from :mod:`.wheel_data` (figures in
+:mod:`.wheel_figures`); choosing a mode or a scale redraws that figure only, and never
+recomputes the FE. Radiation and sound power (slow: the BEM) are
+:class:`~.wheel_acoustics.WheelAcousticsView`'s, computed in a worker thread.
 """
 from __future__ import annotations
 
@@ -17,7 +22,7 @@ from bokeh.models import ColumnDataSource
 
 from ..models.wheel_fe import WheelFE
 from ..physics.wheel_fe import FEModes, contact_receptance
-from . import ModelWatcher, plots, scenario_models
+from . import ModelWatcher, plots, scenario_models, wheel_data, wheel_figures
 from .live import LiveFigure, add_hover, add_line, new_figure, place_legend
 from .plots import WFREQ, WHEEL_COMPONENTS, WHEEL_LABELS, WMAG
 
@@ -90,9 +95,29 @@ class WheelView(ModelWatcher):
     wheel_fe = param.ClassSelector(class_=WheelFE, doc="The FE wheel (shared with the dashboard)")
     n_frequencies = param.Integer(default=plots.WHEEL_N_FREQUENCIES, bounds=(16, 4000), precedence=-1,
                                   doc="Log-spaced frequencies of the receptance plot [-]")
+    mode = param.Integer(default=0, bounds=(0, None), precedence=-1,
+                         doc="Mode drawn in the mode-shape figure (index into the FE modes) [-]")
+    mode_scale = param.Number(default=0.02, bounds=(0.0, 0.1), step=0.001, precedence=-1,
+                              doc="Largest displacement drawn in the mode-shape figure [m]")
 
     def __init__(self, **params):
+        self._mode_key = None
         super().__init__(**scenario_models(params, ("wheel_fe",)))
+
+    @param.depends("revision", watch=True, on_init=False)
+    def _follow_modes(self):
+        # a new FE result: show the same mode (family, n, circles, rank) if it still exists
+        modes = self._result.modes if self._result is not None else None
+        if modes is None or not len(modes):
+            return
+        self.mode = wheel_data.default_mode(modes, self._mode_key)
+        self._mode_key = wheel_data.mode_key(modes, self.mode)
+
+    @param.depends("mode", watch=True)
+    def _remember_mode(self):
+        r = self._result
+        if r is not None and 0 <= self.mode < len(r.modes):
+            self._mode_key = wheel_data.mode_key(r.modes, self.mode)
 
     def _models(self):
         return [self.wheel_fe]
@@ -116,6 +141,22 @@ class WheelView(ModelWatcher):
     def modes_data(self) -> dict:
         """The mode table (:func:`wheel_modes_data` of the current modes)."""
         return wheel_modes_data(self.result.modes)
+
+    def section_data(self) -> dict:
+        """The section, its FE mesh and the contact (:func:`.wheel_data.section_mesh_data`)."""
+        return wheel_data.section_mesh_data(self.result.modes)
+
+    def mode_options(self, _rev=None) -> dict:
+        """Mode selector options: label → mode index by frequency (empty before the first FE)."""
+        if self._result is None:
+            return {}
+        return wheel_data.mode_options(self._result.modes)
+
+    def mode_shape_data(self) -> dict:
+        """Undeformed and deformed section of ``mode`` at ``mode_scale``
+        (:func:`.wheel_data.mode_shape_data`)."""
+        modes = self.result.modes
+        return wheel_data.mode_shape_data(modes, min(self.mode, len(modes) - 1), self.mode_scale)
 
     def modes_frame(self, _rev=None):
         """The mode table as a ``pandas.DataFrame`` with unit-carrying headers (values only).
@@ -148,10 +189,22 @@ class WheelView(ModelWatcher):
         """The contact receptance (:func:`.plots.wheel_receptance_plot`)."""
         return plots.wheel_receptance_plot(self.result)
 
+    @param.depends("revision")
+    def section_element(self) -> hv.Overlay:
+        """The section and its FE mesh (:func:`.wheel_figures.section_element`)."""
+        return wheel_figures.section_element(self.section_data())
+
+    @param.depends("revision", "mode", "mode_scale")
+    def mode_shape_element(self) -> hv.Overlay:
+        """The deformed section of ``mode`` (:func:`.wheel_figures.mode_shape_element`)."""
+        return wheel_figures.mode_shape_element(self.mode_shape_data())
+
     # -- live Bokeh figure (the dashboard) -----------------------------------------------------
     def figures(self) -> dict:
-        """Live figures keyed by ``receptance`` (see :mod:`.live`)."""
-        return {"receptance": self._receptance_figure()}
+        """Live figures keyed by ``receptance``, ``section`` and ``mode`` (see :mod:`.live`)."""
+        return {"receptance": self._receptance_figure(),
+                "section": wheel_figures.section_figure(self),
+                "mode": wheel_figures.mode_shape_figure(self)}
 
     def _receptance_figure(self) -> LiveFigure:
         fig = new_figure("FE wheel: receptance at the contact (flexible modes)", WFREQ.label,

@@ -13,14 +13,54 @@ update), and records when the data sources of the document change.
 from __future__ import annotations
 
 import contextlib
+import re
 import threading
 import time
+import urllib.request
 
 # the page has custom Bokeh data models (Panel ReactiveHTML: the upload widget); a Python client
 # can only deserialise the document if the same classes exist in its process
 import railnoise_app.dashboard  # noqa: F401,E402
 
-__all__ = ["WsSession"]
+__all__ = ["WsSession", "get_page", "open_page"]
+
+_TOKEN_RE = re.compile(r'"token"\s*:\s*"([A-Za-z0-9_.\-]+)"')
+
+
+def get_page(url: str, timeout: float = 120.0) -> tuple[str, str]:
+    """GET the app's HTML page like a browser does; the server creates the session now.
+
+    Returns ``(session_id, html)``: the id of the session the page belongs to (from the
+    page's session token), for :class:`WsSession` to connect its websocket to.
+    """
+    from bokeh.util.token import get_session_id
+    with urllib.request.urlopen(url, timeout=timeout) as resp:
+        html = resp.read().decode("utf-8", "replace")
+    m = _TOKEN_RE.search(html)
+    if m is None:
+        raise ValueError(f"no session token in the page of {url}")
+    return get_session_id(m.group(1)), html
+
+
+def open_page(url: str, timeout: float = 120.0) -> tuple["WsSession", dict]:
+    """Open the page as a browser would: GET the HTML, then its session's websocket.
+
+    Returns the session and the wall times (s, ``time.perf_counter`` differences) ``get``
+    (HTML received) and ``document`` (document received: the first page with its plot data,
+    which the dashboard computes while building the page).
+    """
+    t0 = time.perf_counter()
+    session_id, _html = get_page(url, timeout)
+    t1 = time.perf_counter()
+    while True:  # a busy server can exceed bokeh.client's 20 s connect timeout; browsers wait on
+        try:
+            sess = WsSession(url, timeout=timeout, session_id=session_id)
+            break
+        except OSError:
+            if time.perf_counter() - t0 > timeout:
+                raise
+    t2 = time.perf_counter()
+    return sess, {"get": t1 - t0, "document": t2 - t0}
 
 
 class WsSession:
@@ -32,10 +72,14 @@ class WsSession:
         The app's HTTP URL, e.g. ``http://127.0.0.1:5006/app``.
     timeout : float
         Seconds to wait for the session to open.
+    session_id : str, optional
+        Connect to this existing session (created by the page GET, :func:`get_page`); by
+        default the websocket creates a new session itself (no HTML page).
     """
 
-    def __init__(self, url: str, timeout: float = 120.0):
+    def __init__(self, url: str, timeout: float = 120.0, session_id: str | None = None):
         self.url = url
+        self.session_id = session_id
         self.session = None
         self.error: BaseException | None = None
         self._opened = threading.Event()
@@ -58,7 +102,7 @@ class WsSession:
             from bokeh.document.events import MessageSentEvent
             from bokeh.events import DocumentReady
             from bokeh.models import ColumnDataSource
-            self.session = s = pull_session(url=self.url)
+            self.session = s = pull_session(session_id=self.session_id, url=self.url)
             with contextlib.suppress(AttributeError):  # bokeh.client internals
                 s._connection._socket._socket.protocol.set_nodelay(True)
             handle_patch = s._handle_patch
@@ -168,6 +212,12 @@ class WsSession:
                 self._lock.wait(max(wait, 1e-3))
         raise TimeoutError(f"{len({sid for _, sid in self.changes()})} of {n_sources} sources changed "
                            f"within {timeout:g} s")
+
+    def plotted_columns(self) -> set:
+        """Names of the non-empty data columns in the document's data sources (plot data)."""
+        def read():
+            return {k for s in self.sources for k, v in s.data.items() if len(v)}
+        return self._call(read)
 
     def data(self, key: str) -> list:
         """The ``key`` column of every source holding it (copies, read on the session's loop)."""

@@ -109,7 +109,8 @@ def test_roughness_preset_changes_sound_power(app_page):
     assert power_before and all(len(c) > 10 for c in power_before)
     rev = nv.revision
     assert dash.roughness.wheel_preset == "cast_iron"
-    app_page.select("Wheel roughness").select_option("composite")
+    # options are shown by name (issue 15); the value stays the configuration's
+    app_page.select("Wheel roughness").select_option(label="Composite block brakes")
     wait_until(lambda: dash.roughness.wheel_preset == "composite" and nv.revision > rev, timeout=20)
     after = nv.totals()["total_dba"]
     assert after < total - 1.0  # composite blocks: smoother wheel, quieter
@@ -251,9 +252,10 @@ def test_url_query_restores_configuration(app_page):
     wait_until(lambda: app_page.slider("Speed").get_attribute("aria-valuenow") == "50.0")
     app_page.tab("Track", 0)
     wait_until(lambda: app_page.slider("Pad stiffness").get_attribute("aria-valuenow") == "700000000.0")
-    wait_until(lambda: "rail.youngs_modulus=" in app_page.url, msg="full state in the URL")
+    # the URL is the short link: the non-default values and the view, nothing else
+    wait_until(lambda: "support.pad_stiffness=700000000.0" in app_page.url, msg="short link in the URL")
     url = app_page.url
-    assert "support.pad_stiffness=700000000.0" in url and "simulation.speed=50" in url
+    assert "simulation.speed=50" in url and "rail.youngs_modulus=" not in url
     # a change moves the URL; reopening that URL gives the same configuration
     m0 = dash.track.support.sleeper_mass
     app_page.press_slider("Sleeper mass", "ArrowRight")
@@ -276,9 +278,9 @@ def test_bad_url_values_show_a_message(app_page):
     text = app_page.text(alert)
     for key in ("support.pad_stiffness", "simulation.speed", "support.nope"):
         assert key in text
-    # rejected values are replaced in the URL; the app keeps working
-    wait_until(lambda: "support.pad_stiffness=350000000.0" in app_page.url)
-    assert "support.nope" not in app_page.url
+    # rejected values are dropped from the URL (the short link: only the good one stays)
+    wait_until(lambda: "wheel.mass=700" in app_page.url and "support.pad_stiffness" not in app_page.url)
+    assert "support.nope" not in app_page.url and "simulation.speed" not in app_page.url
     app_page.press_slider("Pad stiffness", "ArrowRight")
     wait_until(lambda: dash.track.support.pad_stiffness == 360e6)
     assert app_page.console_errors == []
@@ -296,7 +298,7 @@ def test_light_and_dark_theme_render_and_toggle_keeps_state(app_page):
     assert app_page.map_values() and dash.receptance_view.error == ""
     app_page.screenshot("theme_default")
     # the template's theme switch reloads the page with ?theme=dark; the state is in the URL
-    wait_until(lambda: "rail.youngs_modulus=" in app_page.url, msg="full state in the URL")
+    wait_until(lambda: "support.pad_stiffness=900000000.0" in app_page.url, msg="state in the URL")
     n = len(app_page.served.dashboards)
     with app_page.page.expect_navigation():
         app_page.page.locator("#theme-switch").click()

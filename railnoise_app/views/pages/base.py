@@ -1,13 +1,17 @@
 """The page base class and the control groups that several pages share."""
 from __future__ import annotations
 
+import html
+
 import panel as pn
 from bokeh.models import CustomJSTickFormatter
 
+from ..figures import caption_pane
+from ..labels import DESCRIPTIONS, options
 from ..text import text_alert
 from ..widgets import reset_params, slider
 
-__all__ = ["Page", "CUSTOM_PRESET", "UI_MODELS", "warnings_alert"]
+__all__ = ["Page", "CUSTOM_PRESET", "UI_MODELS", "warnings_alert"]  # (+ page helpers)
 
 #: Model options offered in the UI (the reference model is not part of the live dashboard yet).
 UI_MODELS = ["equivalent", "irregularity"]
@@ -25,6 +29,31 @@ def warnings_alert(view, warnings_of) -> pn.pane.Alert:
 
 def _bokeh(live, min_height: int) -> pn.pane.Bokeh:
     return pn.pane.Bokeh(live.figure, sizing_mode="stretch_width", min_height=min_height)
+
+
+def _figure(fig_id: str, scenario, live, min_height: int, view=None) -> pn.Column:
+    """A live figure under its caption (views/figures.py: named in text, follows the state)."""
+    return pn.Column(caption_pane(fig_id, scenario, view), _bokeh(live, min_height),
+                     sizing_mode="stretch_width", margin=0)
+
+
+def _label(text: str) -> pn.pane.HTML:
+    """A visible label for a widget that has none of its own (button groups)."""
+    return pn.pane.HTML(f'<label class="rn-group-label">{html.escape(text)}</label>',
+                        margin=(6, 10, 0, 10))
+
+
+def _choice(obj, name: str, label: str, kind=pn.widgets.Select, values=None):
+    """A Select or labelled RadioButtonGroup of ``obj.name``: named options, plain tooltip."""
+    key = (obj.config_key, name)
+    values = list(obj.param[name].objects if values is None else values)
+    kw = {"name": label, "options": options(*key, values)}
+    if key in DESCRIPTIONS:
+        kw["description"] = DESCRIPTIONS[key]
+    widget = kind.from_param(obj.param[name], **kw)
+    if kind is pn.widgets.Select:
+        return widget
+    return pn.Column(_label(label), widget, margin=0, sizing_mode="stretch_width")
 
 
 class Page(pn.viewable.Viewer):
@@ -77,22 +106,26 @@ class Page(pn.viewable.Viewer):
 
 
 def _simulation_controls(scenario):
-    return pn.Param(
-        scenario.simulation, show_name=False, parameters=["speed", "excitation", "model"],
-        widgets={
-            "speed": slider("Speed [m/s]", 1.0, 0, format=CustomJSTickFormatter(code=_SPEED_FORMAT)),
-            "excitation": {"type": pn.widgets.RadioButtonGroup, "name": "Excitation"},
-            "model": {"type": pn.widgets.Select, "name": "Model", "options": UI_MODELS},
-        })
+    sim = scenario.simulation
+    speed = pn.Param(sim, show_name=False, parameters=["speed"], widgets={
+        "speed": slider("Speed [m/s]", 1.0, 0, format=CustomJSTickFormatter(code=_SPEED_FORMAT))})
+    return pn.Column(speed, _choice(sim, "excitation", "Excitation", pn.widgets.RadioButtonGroup),
+                     _choice(sim, "model", "Model", values=UI_MODELS), margin=0,
+                     sizing_mode="stretch_width")
 
 
 def _roughness_controls(scenario):
-    return pn.Param(
-        scenario.roughness, show_name=False,
-        parameters=["wheel_preset", "rail_preset", "level_offset"],
-        widgets={"wheel_preset": {"type": pn.widgets.Select, "name": "Wheel roughness"},
-                 "rail_preset": {"type": pn.widgets.Select, "name": "Rail roughness"},
-                 "level_offset": slider("Roughness level offset [dB]", 1.0, 1)})
+    from ...models.roughness import preset_names
+    rough = scenario.roughness
+
+    def preset(kind, label):
+        return pn.widgets.Select.from_param(rough.param[f"{kind}_preset"], name=label,
+                                            options=preset_names(kind),
+                                            description=DESCRIPTIONS[("roughness", f"{kind}_preset")])
+    offset = pn.Param(rough, show_name=False, parameters=["level_offset"], widgets={
+        "level_offset": slider("Roughness level offset [dB]", 1.0, 1)})
+    return pn.Column(preset("wheel", "Wheel roughness"), preset("rail", "Rail roughness"), offset,
+                     margin=0, sizing_mode="stretch_width")
 
 
 
@@ -120,12 +153,13 @@ def _train_controls(scenario):
                  "length": slider("Vehicle length over buffers [m]", 1.0, 1),
                  "bogie_centre_distance": slider("Bogie centre distance [m]", 1.0, 1),
                  "axle_spacing": slider("Axle spacing in a bogie [m]", 1.0, 2)})
-    receiver = pn.Param(
-        rec, show_name=False, parameters=["distance", "height", "ground", "directivity"],
+    receiver = pn.Column(pn.Param(
+        rec, show_name=False, parameters=["distance", "height"],
         widgets={"distance": slider("Receiver distance from the track centre [m]", 1.0, 1),
-                 "height": slider("Receiver height above the rail head [m]", 1.0, 1),
-                 "ground": {"type": pn.widgets.RadioButtonGroup, "name": "Ground"},
-                 "directivity": {"type": pn.widgets.RadioButtonGroup, "name": "Directivity"}})
+                 "height": slider("Receiver height above the rail head [m]", 1.0, 1)}),
+        _choice(rec, "ground", "Ground", pn.widgets.RadioButtonGroup),
+        _choice(rec, "directivity", "Directivity", pn.widgets.RadioButtonGroup), margin=0,
+        sizing_mode="stretch_width")
     advanced = pn.Param(
         veh, show_name=False, parameters=["contact_spacing"],
         widgets={"contact_spacing": slider("Contact spacing of an axle [m]", 1.0, 3)})

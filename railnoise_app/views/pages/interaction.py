@@ -5,10 +5,12 @@ import panel as pn
 import param
 
 from ...physics.roughness import MAX_CSV_BYTES
+from ..guide import how_to_read
+from ..labels import options
 from ..text import text_alert
 from ..upload import SafeFileInput
 from ..widgets import slider
-from .base import Page, warnings_alert, _bokeh, _simulation_controls, _roughness_controls
+from .base import Page, warnings_alert, _figure, _label, _simulation_controls, _roughness_controls
 
 __all__ = ["InteractionPage"]
 
@@ -63,7 +65,8 @@ class InteractionPage(Page):
             self.scenario.wheel, show_name=False, parameters=["mass", "static_load"],
             widgets={"mass": slider("Wheel mass [kg]", 1.0, 0),
                      "static_load": slider("Static load [kN]", 1e3, 0)})
-        target = pn.widgets.RadioButtonGroup.from_param(self.param.csv_target, name="CSV replaces")
+        target = pn.widgets.RadioButtonGroup.from_param(
+            self.param.csv_target, name="CSV replaces", options=options("page", "csv_target", ["wheel", "rail"]))
         upload = SafeFileInput(accept=".csv,.txt", max_bytes=MAX_CSV_BYTES,
                                css_classes=["rn-csv-upload"])
         upload.on_upload(self._uploaded)
@@ -71,14 +74,15 @@ class InteractionPage(Page):
         reset.on_click(self.reset_interaction)
         return pn.Column("### Simulation", _simulation_controls(self.scenario), "### Wheel", wheel,
                          "### Roughness", _roughness_controls(self.scenario),
-                         "Custom roughness CSV (wavelength, level in dB re 1 µm)", target, upload,
+                         "Custom roughness CSV (wavelength, level in dB re 1 µm)",
+                         _label("The CSV replaces the roughness of the"), target, upload,
                          text_alert(self.param.csv_error, "danger"),
                          text_alert(self.param.csv_status, "success"), reset)
 
     def _build(self):
-        iv = self.interaction_view
+        iv, sc = self.interaction_view, self.scenario
         p = iv.figures()
-        return pn.Column(text_alert(iv.param.error, "danger"),
+        return pn.Column(how_to_read(self.title), text_alert(iv.param.error, "danger"),
                          warnings_alert(iv, lambda r: tuple(r.warnings)),
-                         _bokeh(p["force"], 280), _bokeh(p["displacement"], 280),
-                         _bokeh(p["spectrum"], 280), sizing_mode="stretch_width")
+                         *[_figure(k, sc, p[k], 280) for k in ("force", "displacement", "spectrum")],
+                         sizing_mode="stretch_width")

@@ -4,11 +4,14 @@ from __future__ import annotations
 import panel as pn
 import param
 
+from ..guide import how_to_read
 from ..text import text_alert
 from ..widgets import slider
-from .base import Page, _bokeh, _train_controls
+from .base import Page, _figure, _train_controls
 
 __all__ = ["ListenPage"]
+
+_WAV_NAMES = {"both": "with parametric excitation", "roughness": "without parametric excitation"}
 
 
 class ListenPage(Page):
@@ -56,11 +59,12 @@ class ListenPage(Page):
             audio = pn.pane.Audio(pn.bind(lv.audio, e, rev), sample_rate=LISTEN_SAMPLE_RATE_HZ,
                                   name=LISTEN_LABELS[e], sizing_mode="stretch_width",
                                   css_classes=[f"rn-audio-{e}"])
-            wav = download(f"WAV ({e})", f"railnoise_{e}.wav", lambda e=e: lv.wav(e),
+            wav = download(f"WAV, {_WAV_NAMES[e]}", f"railnoise_{e}.wav", lambda e=e: lv.wav(e),
                            self._set_download_error, rev.rx() == 0)
             parts.append(pn.Column(f"### {LISTEN_LABELS[e]}", pn.Row(level, wav), audio,
-                                   _bokeh(figs[e], 260), sizing_mode="stretch_width"))
-        return pn.Column(text_alert(lv.param.message, "info", always_visible=True),
+                                   _figure(f"spectrogram_{e}", self.scenario, figs[e], 260),
+                                   sizing_mode="stretch_width"))
+        return pn.Column(how_to_read(self.title), text_alert(lv.param.message, "info", always_visible=True),
                          text_alert(lv.param.error, "danger"),
                          text_alert(self.param.download_error, "danger"),
                          text_alert(pn.bind(lv.warnings, rev), "warning"),

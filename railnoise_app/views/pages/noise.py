@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import panel as pn
 
+from ..guide import how_to_read
 from ..text import text_alert
 from ..widgets import reset_params
-from .base import Page, warnings_alert, _bokeh, _simulation_controls, _roughness_controls
+from .base import Page, warnings_alert, _choice, _figure, _simulation_controls, _roughness_controls
 
 __all__ = ["NoisePage"]
 
@@ -33,10 +34,9 @@ class NoisePage(Page):
 
     def _build_controls(self):
         radiation = self.scenario.radiation
-        rad = pn.Param(
-            radiation, show_name=False, parameters=["wheel_model", "rail_model"],
-            widgets={"wheel_model": {"type": pn.widgets.RadioButtonGroup, "name": "Wheel model"},
-                     "rail_model": {"type": pn.widgets.Select, "name": "Rail radiation model"}})
+        rad = pn.Column(_choice(radiation, "wheel_model", "Wheel model", pn.widgets.RadioButtonGroup),
+                        _choice(radiation, "rail_model", "Rail radiation model"), margin=0,
+                        sizing_mode="stretch_width")
         reset = pn.widgets.Button(label="Reset radiation", color="warning")
         reset.on_click(lambda *_: reset_params(radiation))
         return pn.Column("### Radiation", rad, reset, "### Simulation",
@@ -58,7 +58,8 @@ class NoisePage(Page):
                          number("difference_dba", "Moving wheel − moving irregularity",
                                 "{value:+.1f} dB(A)"))
         p = nv.figures()
-        return pn.Column(text_alert(nv.param.error, "danger"),
+        sc = self.scenario
+        return pn.Column(how_to_read(self.title), text_alert(nv.param.error, "danger"),
                          warnings_alert(nv, lambda r: tuple(r.warnings)), row,
-                         _bokeh(p["power"], 300), _bokeh(p["roughness"], 300),
+                         _figure("power", sc, p["power"], 300), _figure("roughness", sc, p["roughness"], 300),
                          sizing_mode="stretch_width")

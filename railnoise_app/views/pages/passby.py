@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import panel as pn
 
+from ..guide import how_to_read
 from ..text import text_alert
-from .base import Page, warnings_alert, _bokeh, _numbers_row, _train_controls
+from .base import Page, warnings_alert, _figure, _numbers_row, _train_controls
 
 __all__ = ["PassbyPage"]
 
@@ -36,8 +37,10 @@ class PassbyPage(Page):
         pv = self.passby_view
         row = _numbers_row(pn.bind(self.numbers, pv.param.revision), PASSBY_NUMBERS)
         p = pv.figures()
-        return pn.Column(text_alert(pv.param.error, "danger"),
+        sc = self.scenario
+        return pn.Column(how_to_read(self.title), text_alert(pv.param.error, "danger"),
                          warnings_alert(pv, lambda r: tuple(r.warnings)), row,
                          text_alert(pn.bind(pv.summary, pv.param.revision), "info"),
-                         _bokeh(p["level"], 300), _bokeh(p["spectrum"], 300),
+                         _figure("passby_level", sc, p["level"], 300),
+                         _figure("passby_spectrum", sc, p["spectrum"], 300),
                          sizing_mode="stretch_width")

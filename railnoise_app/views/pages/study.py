@@ -6,6 +6,8 @@ import numpy as np
 import panel as pn
 import param
 
+from ..figures import caption_pane
+from ..guide import how_to_read
 from ..text import text_alert
 from .base import Page, warnings_alert
 
@@ -60,7 +62,7 @@ class StudyPage(Page):
         return pn.Column("### Speed study", run, speeds, n, reals,
                          "The study uses the track, wheel, roughness and radiation of the other "
                          "pages; it runs when you press the button. With several roughness "
-                         "realisations (seeds from roughness.seed on) Fig. 8 shows each case's mean "
+                         "realisations (seeds from the roughness seed on) Fig. 8 shows each case's mean "
                          "and its 95 % interval.")
 
     def _build(self):
@@ -72,14 +74,15 @@ class StudyPage(Page):
         # first drawn without data; its axis labels are unique anyway)
         plot = hv.DynamicMap(sv.element).opts(
             hv.opts.Curve(framewise=True, responsive=True, min_height=320, tools=["hover"],
-                          show_grid=True),
+                          show_grid=True, padding=0.04),
             hv.opts.Scatter(framewise=True),
             hv.opts.ErrorBars(framewise=True, line_width=1.5),
-            hv.opts.Overlay(legend_position="bottom_right", framewise=True,
+            hv.opts.Overlay(legend_position="bottom", framewise=True,
                             title="Fig. 8: A-weighted sound power vs speed"))
         pane = pn.pane.HoloViews(plot, sizing_mode="stretch_width", min_height=320,
                                  loading=sv.param.running)
-        return pn.Column(progress, text_alert(sv.param.message, "info", always_visible=True),
+        return pn.Column(how_to_read(self.title), progress,
+                         text_alert(sv.param.message, "info", always_visible=True),
                          text_alert(sv.param.error, "danger"),
-                         warnings_alert(sv, lambda r: tuple(getattr(r, "warnings", ()))), pane,
-                         sizing_mode="stretch_width")
+                         warnings_alert(sv, lambda r: tuple(getattr(r, "warnings", ()))),
+                         caption_pane("study", self.scenario, sv), pane, sizing_mode="stretch_width")

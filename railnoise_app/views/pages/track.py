@@ -4,10 +4,12 @@ from __future__ import annotations
 import panel as pn
 import param
 
-from ...models.track import track_presets
+from ...models.track import track_preset_names
+from ..guide import how_to_read
+from ..labels import DESCRIPTIONS
 from ..text import text_alert
 from ..widgets import slider
-from .base import Page, warnings_alert, _bokeh, CUSTOM_PRESET
+from .base import Page, warnings_alert, _figure, CUSTOM_PRESET
 
 __all__ = ["TrackPage"]
 
@@ -18,11 +20,12 @@ class TrackPage(Page):
     title = "Receptance"
 
     track_preset = param.Selector(default=CUSTOM_PRESET, objects=[CUSTOM_PRESET],
-                                  doc="Track preset (data/track/*.json)")
+                                  doc="A named track (the seed study's, soft or stiff pads, …)")
 
     def __init__(self, scenario, receptance_view, hold=None, **params):
         super().__init__(scenario, hold, **params)
-        self.param.track_preset.objects = [CUSTOM_PRESET, *track_presets()]
+        self._preset_names = {"Custom track (edited)": CUSTOM_PRESET, **track_preset_names()}
+        self.param.track_preset.objects = list(self._preset_names.values())
         self.receptance_view = receptance_view
         self._applying_preset = False
         track = scenario.track
@@ -67,7 +70,9 @@ class TrackPage(Page):
             self.track_preset = seed
 
     def _build_controls(self):
-        preset = pn.widgets.Select.from_param(self.param.track_preset, name="Track preset")
+        preset = pn.widgets.Select.from_param(self.param.track_preset, name="Track preset",
+                                              options=self._preset_names,
+                                              description=DESCRIPTIONS[("track", "preset")])
         support = pn.Param(
             self.scenario.support, show_name=False,
             parameters=["pad_stiffness", "pad_loss_factor", "ballast_stiffness", "sleeper_mass",
@@ -86,11 +91,11 @@ class TrackPage(Page):
         return pn.Column("### Track", preset, support, reset, pn.layout.Divider(), freq)
 
     def _build(self):
-        rv = self.receptance_view
+        rv, sc = self.receptance_view, self.scenario
         p = rv.figures()
-        return pn.Column(text_alert(rv.param.error, "danger"),
+        return pn.Column(how_to_read(self.title), text_alert(rv.param.error, "danger"),
                          warnings_alert(rv, lambda r: r["map"].warnings),
-                         _bokeh(p["map"], 320),
-                         pn.Row(_bokeh(p["fig1"], 320), _bokeh(p["fig2"], 320),
-                                sizing_mode="stretch_width"),
-                         _bokeh(p["decay"], 320), sizing_mode="stretch_width")
+                         _figure("receptance_map", sc, p["map"], 320),
+                         pn.Row(_figure("fig1", sc, p["fig1"], 320),
+                                _figure("fig2", sc, p["fig2"], 320, rv), sizing_mode="stretch_width"),
+                         _figure("decay", sc, p["decay"], 320), sizing_mode="stretch_width")
