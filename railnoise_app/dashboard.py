@@ -214,8 +214,11 @@ class Dashboard(DashboardExports, pn.viewable.Viewer):
             # each page is built the first time it is shown: a new session builds only what it
             # shows (less server time per page load, fewer long-lived objects per session)
             self._holders = [pn.Column(sizing_mode="stretch_width") for _ in self.pages]
+            # the tab names wrap onto a second line where the window is too narrow for all
+            # seven (1024 px with the sidebar), instead of running past the right edge
             views = pn.Tabs(*zip(VIEW_TABS, self._holders), sizing_mode="stretch_width",
-                            dynamic=True, active=self._initial_tab)
+                            dynamic=True, active=self._initial_tab,
+                            stylesheets=[".bk-headers-wrapper { flex-wrap: wrap; }"])
             self._views_tabs = views
             self.url.attach_tabs(views)
             self._controls = pn.Column(sizing_mode="stretch_width")

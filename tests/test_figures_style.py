@@ -209,7 +209,12 @@ def test_presenter_mode_scales_text_and_lines_in_place_and_reverts():
     revision = view.revision
     assert before_fonts[0] == FONT_SIZES["title"] and before_widths == [2, 2, 2, 2]
 
+    heights = {k: f.figure.height for k, f in figs.items()}
+    assert all(isinstance(h, int) for h in heights.values())
     mode.enabled = True
+    # taller by height_scale, so the larger text does not shrink the plotted data
+    assert {k: f.figure.height for k, f in figs.items()} == {
+        k: round(h * mode.height_scale) for k, h in heights.items()}
     on_fonts = _fonts(fig)
     for a, b in zip(before_fonts, on_fonts):
         assert _px(b) == pytest.approx(_px(a) * mode.font_scale, abs=0.5)
@@ -229,6 +234,7 @@ def test_presenter_mode_scales_text_and_lines_in_place_and_reverts():
 
     mode.enabled = False
     assert _fonts(fig) == before_fonts and _widths(fig) == before_widths
+    assert {k: f.figure.height for k, f in figs.items()} == heights
     assert long.title.text == "Contact force spectrum, sleeper passing n·V/d marked"
     assert computed == [] and view.revision == revision
 
@@ -255,3 +261,33 @@ def test_presenter_mode_follows_the_session_document():
     other = Document()
     assert PresenterMode.for_document(other, create=False) is None  # one mode per session
     assert pn.state.curdoc is None and PresenterMode.for_document() is None  # no session
+
+
+def test_presenter_mode_covers_the_holoviews_speed_study_figure():
+    """Fig. 8 is drawn by HoloViews: its hook puts the figure under the mode, and an update
+    that adds curves (another case) keeps the mode's larger text and thicker lines."""
+    from railnoise_app.views.presenter import presenter_hook
+    stream = hv.streams.Stream.define("N", n=1)()
+
+    def element(n):
+        return hv.Overlay([hv.Curve(([12.0, 60.0], [90.0 + i, 100.0 + i]), "speed_m_per_s", "dba",
+                                    label=f"case {i}") for i in range(n)])
+    dmap = hv.DynamicMap(element, streams=[stream]).opts(hv.opts.Overlay(hooks=[presenter_hook]))
+    doc = Document()
+    with set_curdoc(doc):
+        mode = PresenterMode.for_document()
+        pane = pn.pane.HoloViews(dmap)
+        pane.get_root(doc)
+        assert len(mode.figures) == 1
+        fig = mode.figures[0]
+        base = _px(fig.xaxis[0].major_label_text_font_size)
+        mode.enabled = True
+        assert _px(fig.xaxis[0].major_label_text_font_size) == pytest.approx(base * mode.font_scale, abs=0.5)
+        stream.event(n=3)  # HoloViews redraws with two more curves
+        assert mode.figures == [fig]
+        assert _px(fig.xaxis[0].major_label_text_font_size) == pytest.approx(base * mode.font_scale, abs=0.5)
+        widths = _widths(fig)
+        assert len(widths) == 3 and all(w == pytest.approx(2 * mode.line_scale) for w in widths), widths
+        mode.enabled = False
+        assert _px(fig.xaxis[0].major_label_text_font_size) == pytest.approx(base, abs=0.01)
+        assert all(w == pytest.approx(2) for w in _widths(fig))

@@ -195,6 +195,10 @@ def test_preset_buttons_press(dash):
     assert len(groups) == 1 and groups[0].options == list(FIGURE_PRESETS)
     group = groups[0]
     assert all(label in group.description for label in FIGURE_PRESETS)
+    assert group.value is None  # on first load no figure is shown as chosen
+    dash.scenario.support.pad_stiffness = 120e6
+    group.value = "Fig. 1"  # so the first press of Fig. 1 applies too
+    assert dash.scenario.support.pad_stiffness == 350e6 and dash._views_tabs.active == 0
     group.value = "Fig. 3"
     assert dash.simulation.excitation == "parametric" and dash._views_tabs.active == 1
     assert group.value is None  # released: the next press applies again

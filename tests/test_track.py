@@ -309,6 +309,23 @@ def test_presets_exist_and_apply():
         t.apply_preset("nope")
 
 
+def test_matching_track_preset():
+    from railnoise_app.models.track import matching_track_preset
+    t = Track()
+    assert matching_track_preset(t.to_config()) == "uic60_seed"
+    for stem in track_presets():
+        t = Track()
+        t.apply_preset(stem)
+        found = matching_track_preset(t.to_config())
+        # a preset may repeat the seed's values; then the seed (listed first) is named
+        assert found == stem or found == "uic60_seed", (stem, found)
+    t = Track()
+    t.support.sleeper_mass = 163.0
+    assert matching_track_preset(t.to_config()) is None
+    t.support.sleeper_mass = 162.0 * (1 + 1e-12)  # a value read back from text: still the seed
+    assert matching_track_preset(t.to_config()) == "uic60_seed"
+
+
 def test_ill_conditioned_bay_is_refused_not_wrong():
     """A very flexible, heavy rail on 1.5 m spacing: near field e^{39} over a bay at 5 kHz."""
     t = Track(rail=Rail(youngs_modulus=5e10, shear_modulus=1e10, density=2000.0, area=0.015625,

@@ -168,6 +168,25 @@ def test_track_preset_and_reset(dash):
     dash.track_page.reset_track()
     assert dash.track.support.pad_stiffness == dash.track.support.param.pad_stiffness.default
     assert dash.track.support.sleeper_mass == dash.track.support.param.sleeper_mass.default
+    assert dash.track_page.track_preset == "uic60_seed"
+
+
+def test_track_preset_names_the_track_as_it_is(dash):
+    # a fresh dashboard is on the seed track: it says so, not "custom"
+    assert dash.track_page.track_preset == "uic60_seed"
+    rev = dash.receptance_view.revision
+    dash.track.support.sleeper_mass = 200.0
+    assert dash.track_page.track_preset == "(custom)"
+    dash.track.support.sleeper_mass = 162.0  # edited back to the seed value: named again
+    assert dash.track_page.track_preset == "uic60_seed"
+    dash.track.support.pad_stiffness = 120e6  # the soft-pad preset's one value, by hand
+    assert dash.track_page.track_preset == "pad_soft"
+    # naming applies nothing: no reset, no extra recompute beyond the edits themselves
+    assert dash.track.support.pad_stiffness == 120e6
+    assert dash.receptance_view.revision == rev + 3
+    widgets = [w for w in dash.track_page._build_controls().select(pn.widgets.Select)
+               if w.name == "Track preset"]
+    assert widgets and widgets[0].value == "pad_soft"
 
 
 def test_slider_labels_have_units(dash):

@@ -6,6 +6,7 @@ seed study's (Wu & Thompson): UIC60 rail, 350 MN/m pads, 162 kg sleepers (one ra
 """
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -23,7 +24,8 @@ from ..physics.track import (
 from ..results import ReceptanceResult
 from .base import DATA_DIR, ConfigError, Model, Quantity, load_preset_file
 
-__all__ = ["Rail", "Support", "Track", "track_presets", "track_preset_names", "TRACK_PRESET_DIR",
+__all__ = ["Rail", "Support", "Track", "track_presets", "track_preset_names", "matching_track_preset",
+           "TRACK_PRESET_DIR",
            "DAMPING_FLOORS"]
 
 TRACK_PRESET_DIR = DATA_DIR / "track"
@@ -214,6 +216,38 @@ class Track(Model):
             for key, obj in (("rail", self.rail), ("support", self.support)):
                 if key in vals:
                     obj.update_from_dict(vals[key])
+
+
+def _same_value(a, b) -> bool:
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=0.0)
+    return a == b
+
+
+def matching_track_preset(config: dict) -> str | None:
+    """The track preset a track configuration is exactly, if any.
+
+    Parameters
+    ----------
+    config : dict
+        ``{"rail": {...}, "support": {...}}`` (:meth:`Track.to_config`).
+
+    Returns
+    -------
+    str or None
+        The first preset (file stem; the seed track first) whose values, on top of the
+        defaults (as :meth:`Track.apply_preset` after a reset leaves them), equal ``config`` to
+        a relative 1e-9 (a value read back from a URL or a file), or None.
+    """
+    defaults = Track().to_config()
+    presets = track_presets()
+    for stem in sorted(presets, key=lambda s: s != "uic60_seed"):
+        vals = presets[stem]["values"]
+        expected = {key: {**defaults[key], **vals.get(key, {})} for key in defaults}
+        if all(set(expected[k]) == set(config.get(k, {}))
+               and all(_same_value(v, config[k][n]) for n, v in expected[k].items()) for k in expected):
+            return stem
+    return None
 
 
 def track_presets() -> dict:

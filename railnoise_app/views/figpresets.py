@@ -142,6 +142,7 @@ def preset_buttons(dashboard) -> pn.Row:
     group = pn.widgets.RadioButtonGroup(options=list(FIGURE_PRESETS), value=None, name="Seed figures",
                                         button_type="light", description=tips, margin=(2, 10),
                                         width=62 * len(FIGURE_PRESETS), css_classes=["rn-figpreset"])
+    group.value = None  # Panel selects the first option when built with None: none is chosen yet
 
     def pressed(event):
         if event.new is None:

@@ -89,6 +89,16 @@ def _html(text: str) -> str:
 _GUIDE_HTML = _html(GUIDE_TEXT)
 _TASKS_HTML = ("<p><strong>Try this</strong></p><ol>"
                + "".join(f"<li>{_html(t)[3:-4]}</li>" for t in TRY_THIS) + "</ol>")
+#: The open guide's body: the text and the tasks side by side where there is room for both
+#: (two columns of at least 260 px), one under the other otherwise; it scrolls inside its fixed
+#: height, so no line can run under the rows that follow it or past its right edge.
+_BODY_HTML = f'<div class="rn-guide-body"><div>{_GUIDE_HTML}</div><div>{_TASKS_HTML}</div></div>'
+_BODY_CSS = """
+:host { overflow-y: auto; overflow-x: hidden; }
+.rn-guide-body { display: grid; grid-template-columns: repeat(auto-fit, minmax(260px, 1fr));
+                 column-gap: 24px; padding-right: 8px; }
+.rn-guide-body ol { padding-left: 1.4em; }
+"""
 
 
 def how_to_read(tab: str) -> pn.pane.HTML:
@@ -122,8 +132,7 @@ def guide_card(collapsed: bool = False) -> pn.Card:
         CSS class ``rn-guide``; its content scrolls within :data:`BODY_HEIGHT_PX`, so it never
         pushes the figures far down.
     """
-    body = pn.Row(pn.pane.HTML(_GUIDE_HTML, sizing_mode="stretch_width", min_width=300),
-                  pn.pane.HTML(_TASKS_HTML, sizing_mode="stretch_width", min_width=260),
-                  sizing_mode="stretch_width", height=BODY_HEIGHT_PX, scroll=True)
+    body = pn.pane.HTML(_BODY_HTML, sizing_mode="stretch_width", height=BODY_HEIGHT_PX,
+                        stylesheets=[_BODY_CSS], css_classes=["rn-guide-body-pane"])
     return pn.Card(body, title=GUIDE_TITLE, collapsed=collapsed, sizing_mode="stretch_width",
                    css_classes=["rn-guide"], header_css_classes=["rn-guide-header"])

@@ -20,8 +20,8 @@ from bokeh.models import ColorBar, GlyphRenderer, Legend, Span, Title
 
 from .live import document_batch, wrap_title
 
-__all__ = ["PresenterMode", "presenter_toggle", "register_figure", "PRESENTER_CLASS",
-           "FONT_SCALE", "LINE_SCALE"]
+__all__ = ["PresenterMode", "presenter_toggle", "register_figure", "presenter_hook", "PRESENTER_CLASS",
+           "FONT_SCALE", "LINE_SCALE", "HEIGHT_SCALE"]
 
 #: CSS class on ``<body>`` while presenter mode is on.
 PRESENTER_CLASS = "rn-presenter"
@@ -29,6 +29,10 @@ PRESENTER_CLASS = "rn-presenter"
 FONT_SCALE = 1.4
 #: Line width factor of presenter mode [-].
 LINE_SCALE = 2.0
+#: Figure height factor of presenter mode [-]: the larger text takes room from the plot area,
+#: so a figure of fixed height grows to keep its data as large as before (widths follow the
+#: window already).
+HEIGHT_SCALE = 1.3
 
 #: Presenter mode of each session's document (session state, not a cache: an entry lives as
 #: long as its document and holds only weak references to figures).
@@ -50,6 +54,8 @@ def _scaled_font(size: str, k: float) -> str:
 def _style_props(fig):
     """(model, property, kind) of every style property presenter mode scales in ``fig``."""
     out = []
+    if isinstance(getattr(fig, "height", None), int):  # a fixed height (not stretched)
+        out.append((fig, "height", "height"))
     if isinstance(fig.title, Title):
         out.append((fig.title, "text_font_size", "font"))
     for axis in (*fig.xaxis, *fig.yaxis):
@@ -69,7 +75,8 @@ def _style_props(fig):
 
 class PresenterMode(param.Parameterized):
     """Presenter mode of one session: ``enabled`` scales the text of every registered figure by
-    ``font_scale`` and its line widths by ``line_scale`` (titles re-wrap to fit, see
+    ``font_scale``, its line widths by ``line_scale`` and a fixed height by ``height_scale``
+    (titles re-wrap to fit, see
     :func:`.live.wrap_title`); off restores the values they had.
 
     Figures are held weakly (a closed page's figures are not kept alive).
@@ -80,6 +87,8 @@ class PresenterMode(param.Parameterized):
                               doc="Text size factor in presenter mode [-]")
     line_scale = param.Number(default=LINE_SCALE, bounds=(1.0, 4.0),
                               doc="Line width factor in presenter mode [-]")
+    height_scale = param.Number(default=HEIGHT_SCALE, bounds=(1.0, 2.0),
+                                doc="Height factor of fixed-height figures in presenter mode [-]")
 
 
     def __init__(self, **params):
@@ -165,12 +174,14 @@ class PresenterMode(param.Parameterized):
                 value = _scaled_font(base, self.font_scale)
             elif kind == "line":
                 value = float(base) * self.line_scale
+            elif kind == "height":
+                value = int(round(float(base) * self.height_scale))
             else:  # a size in px (legend glyph)
                 value = int(round(float(base) * self.font_scale))
             if getattr(model, prop) != value:
                 setattr(model, prop, value)
 
-    @param.depends("enabled", "font_scale", "line_scale", watch=True)
+    @param.depends("enabled", "font_scale", "line_scale", "height_scale", watch=True)
     def _restyle(self):
         self.apply()
 
@@ -179,6 +190,27 @@ def register_figure(fig) -> None:
     """Put ``fig`` under the current session's presenter mode (no-op outside a session)."""
     mode = PresenterMode.for_document()
     if mode is not None:
+        mode.register(fig)
+
+
+def presenter_hook(plot, element) -> None:
+    """HoloViews plot hook (``.opts(hooks=[presenter_hook])``): puts the Bokeh figure HoloViews
+    draws under the session's presenter mode, like a live figure.
+
+    HoloViews calls it after the first render and after every update; an update may add
+    renderers (another realisation's curve) or reset a style, so the figure's styled
+    properties are collected again and the current mode re-applied (a no-op when nothing
+    changed). The base (mode off) value of a property is the one first seen.
+    """
+    fig = getattr(plot, "state", None)
+    mode = PresenterMode.for_document()
+    if fig is None or mode is None or not hasattr(fig, "renderers"):
+        return
+    fig._rn_style_props = None  # collect again: the update may have added glyphs
+    if fig.id in mode._figures:
+        if mode.enabled:
+            mode._apply_one(fig)
+    else:
         mode.register(fig)
 
 

@@ -74,8 +74,9 @@ def test_concurrent_sessions_each_receive_their_own_results(served_url):
         with ThreadPoolExecutor(n) as pool:
             changes = list(pool.map(move, range(n)))
         assert all(changes)
-        # all seven plot sources of one update arrive in one websocket message
-        assert all(s.data_messages() == [7] for s in sessions), [s.data_messages() for s in sessions]
+        # all eight plot sources of one update (map, Fig. 1's four, Fig. 2 and its seed
+        # references, decay rate) arrive in one websocket message
+        assert all(s.data_messages() == [8] for s in sessions), [s.data_messages() for s in sessions]
         images = []
         for i, s in enumerate(sessions):
             got = s.data("image")

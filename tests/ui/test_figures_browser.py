@@ -211,7 +211,10 @@ def test_chosen_button_contrast_and_presenter_mode(sized_page):
     ap = sized_page(1024, 768)
     ap.open()
     ap.tab("Interaction")  # its sidebar has the excitation buttons
-    buttons = wait_until(lambda: [b for b in ap.page.evaluate(_BUTTONS_JS)], timeout=20, msg="button groups")
+    # the excitation buttons (one chosen) once the Interaction sidebar is drawn; the figure
+    # presets' group has none chosen
+    buttons = wait_until(lambda: (lambda bs: bs if any(b["active"] for b in bs) else None)(
+        ap.page.evaluate(_BUTTONS_JS)), timeout=20, msg="button groups with a chosen button")
     active = [b for b in buttons if b["active"]]
     others = [b for b in buttons if not b["active"]]
     assert active and others

@@ -152,3 +152,80 @@ def test_each_preset_sets_its_case_and_tab(sized_page):
         dash_cfg = dash.config()
     ap.idle(timeout=60)
     assert ap.console_errors == []
+
+
+#: Lines of text in ``el`` (and its shadow trees) that cannot be read whole, as [text, why]:
+#: "cut" — part of the line is hidden by an ancestor (below ``el``) that clips without scrolling
+#: (``overflow: hidden``/``clip``), or one that would scroll it sideways; "past the right edge" /
+#: "under the next row" — its visible part (after every clipping ancestor: a line scrolled out
+#: of an ``overflow: auto`` box is not visible) reaches right of ``el`` or below ``bottom`` px
+#: (the top of what follows ``el``) by more than 1 px.
+_UNREADABLE_TEXT_JS = """(el, bottom) => {
+    const box = el.getBoundingClientRect();
+    const out = [];
+    const up = (a) => a.parentElement || (a.getRootNode() && a.getRootNode().host) || null;
+    const clips = (v) => v !== "visible";
+    const hides = (v) => v === "hidden" || v === "clip";
+    const visit = (n) => {
+        if (n.nodeType === 3) {
+            if (!n.textContent.trim()) return;
+            const text = n.textContent.trim().slice(0, 40);
+            const range = document.createRange();
+            range.selectNodeContents(n);
+            for (const r of range.getClientRects()) {
+                if (r.width < 1 || r.height < 1) continue;
+                let l = r.left, rt = r.right, t = r.top, b = r.bottom, cut = false;
+                for (let a = n.parentElement; a && a !== el; a = up(a)) {
+                    const cs = getComputedStyle(a), ar = a.getBoundingClientRect();
+                    if (clips(cs.overflowX)) {
+                        if (r.left < ar.left - 1 || r.right > ar.right + 1) cut = true;
+                        l = Math.max(l, ar.left); rt = Math.min(rt, ar.right);
+                    }
+                    if (clips(cs.overflowY)) {
+                        if (hides(cs.overflowY) && (r.top < ar.top - 1 || r.bottom > ar.bottom + 1)
+                            && r.bottom > ar.top && r.top < ar.bottom) cut = true;
+                        t = Math.max(t, ar.top); b = Math.min(b, ar.bottom);
+                    }
+                }
+                if (rt - l <= 1 || b - t <= 1) continue;  // scrolled out of view: not shown
+                if (cut) out.push([text, "cut"]);
+                else if (rt > box.right + 1) out.push([text, "past the right edge"]);
+                else if (b > bottom + 1) out.push([text, "under the next row"]);
+            }
+            return;
+        }
+        if (n.shadowRoot) for (const c of n.shadowRoot.childNodes) visit(c);
+        for (const c of n.childNodes) visit(c);
+    };
+    visit(el);
+    return out;
+}"""
+
+
+@pytest.mark.parametrize("presenter", [False, True], ids=["normal", "presenter"])
+def test_guide_text_and_tab_names_stay_inside_their_boxes(sized_page, presenter):
+    ap = sized_page
+    ap.open()
+    ap.idle()
+    if presenter:
+        toggle = ap.page.locator(".rn-presenter-toggle button")
+        toggle.first.click()
+        wait_until(lambda: ap.page.evaluate("() => document.body.classList.contains('rn-presenter')"),
+                   msg="presenter mode on")
+        ap.idle()
+    guide = ap.page.locator(".rn-guide").first
+    assert "Try this" in ap.text(guide)
+    box = guide.bounding_box()
+    presets = ap.page.locator(".bk-btn", has_text="Fig. 1").first.bounding_box()
+    assert presets["y"] >= box["y"] + box["height"] - 1
+    # no line of the open guide is cut, runs under the figure presets or past the card's edge
+    assert guide.evaluate(_UNREADABLE_TEXT_JS, presets["y"]) == []
+    # every view's tab name is wholly inside the tab bar, none scrolled out of sight (they
+    # wrap onto a second line where there is no room)
+    bar = ap.page.locator(".bk-panel-models-tabs-Tabs",
+                          has=ap.page.locator(".bk-tab", has_text=VIEW_TABS[0])).first.bounding_box()
+    for name in VIEW_TABS:
+        tab = ap.page.locator(".bk-tab", has_text=name).first.bounding_box()
+        assert bar["x"] - 1 <= tab["x"] and tab["x"] + tab["width"] <= bar["x"] + bar["width"] + 1, (name, tab, bar)
+    ap.page.screenshot(path=str(SHOTS / f"guide_{'presenter' if presenter else 'normal'}_{ap.size}.png"))
+    assert ap.console_errors == []

@@ -8,6 +8,7 @@ import param
 
 from ..figures import caption_pane
 from ..guide import how_to_read
+from ..presenter import presenter_hook
 from ..text import text_alert
 from .base import Page, warnings_alert
 
@@ -77,7 +78,7 @@ class StudyPage(Page):
                           show_grid=True, padding=0.04),
             hv.opts.Scatter(framewise=True),
             hv.opts.ErrorBars(framewise=True, line_width=1.5),
-            hv.opts.Overlay(legend_position="bottom", framewise=True,
+            hv.opts.Overlay(legend_position="bottom", framewise=True, hooks=[presenter_hook],
                             title="Fig. 8: A-weighted sound power vs speed"))
         pane = pn.pane.HoloViews(plot, sizing_mode="stretch_width", min_height=320,
                                  loading=sv.param.running)

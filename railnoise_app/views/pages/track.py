@@ -4,7 +4,7 @@ from __future__ import annotations
 import panel as pn
 import param
 
-from ...models.track import track_preset_names
+from ...models.track import matching_track_preset, track_preset_names
 from ..guide import how_to_read
 from ..labels import DESCRIPTIONS
 from ..text import text_alert
@@ -28,9 +28,11 @@ class TrackPage(Page):
         self.param.track_preset.objects = list(self._preset_names.values())
         self.receptance_view = receptance_view
         self._applying_preset = False
+        self._naming = False  # the preset is being named after the track, not applied to it
         track = scenario.track
         self._watchers = [(obj, obj.param.watch(self._preset_edited, list(obj.config_params())))
                           for obj in (track.support, track.rail)]
+        self._name_preset(self._current_preset())
 
     @property
     def views(self) -> tuple:
@@ -44,7 +46,7 @@ class TrackPage(Page):
 
     @param.depends("track_preset", watch=True)
     def _apply_track_preset(self):
-        if self.track_preset == CUSTOM_PRESET:
+        if self.track_preset == CUSTOM_PRESET or self._naming:
             return
         self._applying_preset = True
         try:
@@ -54,9 +56,26 @@ class TrackPage(Page):
         finally:
             self._applying_preset = False
 
+    def _current_preset(self) -> str:
+        """The preset the track is exactly (an edit back to a preset's values names it again),
+        or the custom entry."""
+        stem = matching_track_preset(self.scenario.track.to_config())
+        return stem if stem in self.param.track_preset.objects else CUSTOM_PRESET
+
     def _preset_edited(self, *_):
-        if not self._applying_preset and self.track_preset != CUSTOM_PRESET:
-            self.track_preset = CUSTOM_PRESET
+        if self._applying_preset:
+            return
+        current = self._current_preset()
+        if current != self.track_preset:
+            self._name_preset(current)
+
+    def _name_preset(self, stem: str) -> None:
+        """Show ``stem`` as the chosen preset without applying it (the track already is it)."""
+        self._naming = True
+        try:
+            self.track_preset = stem
+        finally:
+            self._naming = False
 
     def reset_track(self, *_):
         """Reset rail and support to the seed defaults."""
