@@ -141,7 +141,11 @@ def preset_buttons(dashboard) -> pn.Row:
     tips = "; ".join(f"{label}: {p.description}" for label, p in FIGURE_PRESETS.items())
     group = pn.widgets.RadioButtonGroup(options=list(FIGURE_PRESETS), value=None, name="Seed figures",
                                         button_type="light", description=tips, margin=(2, 10),
-                                        width=62 * len(FIGURE_PRESETS), css_classes=["rn-figpreset"])
+                                        min_width=62 * len(FIGURE_PRESETS), max_width=84 * len(FIGURE_PRESETS),
+                                        sizing_mode="stretch_width", css_classes=["rn-figpreset"],
+                                        # one line per button: "Fig. 1", also in presenter mode
+                                        stylesheets=[".bk-btn { white-space: nowrap; padding-left: 4px; "
+                                                     "padding-right: 4px; }"])
     group.value = None  # Panel selects the first option when built with None: none is chosen yet
 
     def pressed(event):

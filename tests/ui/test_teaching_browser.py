@@ -227,5 +227,12 @@ def test_guide_text_and_tab_names_stay_inside_their_boxes(sized_page, presenter)
     for name in VIEW_TABS:
         tab = ap.page.locator(".bk-tab", has_text=name).first.bounding_box()
         assert bar["x"] - 1 <= tab["x"] and tab["x"] + tab["width"] <= bar["x"] + bar["width"] + 1, (name, tab, bar)
+    # each figure preset's label is one line ("Fig. 1", not "Fig." over "1"), also with the
+    # presenter mode's larger text
+    lines = ap.page.locator(".rn-figpreset .bk-btn").evaluate_all("""els => els.map(e => {
+        const r = document.createRange(); r.selectNodeContents(e);
+        return [e.textContent, new Set([...r.getClientRects()].map(q => Math.round(q.top))).size];
+    })""")
+    assert len(lines) == len(FIGURE_PRESETS) and all(n == 1 for _, n in lines), lines
     ap.page.screenshot(path=str(SHOTS / f"guide_{'presenter' if presenter else 'normal'}_{ap.size}.png"))
     assert ap.console_errors == []
