@@ -22,10 +22,11 @@ prints a ``RAILNOISE_GC {...}`` line to stderr (read by ``benchmarks/load_test.p
 What a new session costs the server (``benchmarks/bench_session.py`` prints the breakdown):
 building the document (``app.py``: the shell, the first page's controls and figures, the
 template, ~300 Bokeh models at ~1 ms each), the HTML page, and serialising the document for the
-websocket. Two process-wide settings here trim it: :func:`frozen_models` (the document's model
-index is rebuilt once per build instead of once per root and per nested freeze) and
+websocket. Three process-wide settings here trim it: :func:`frozen_models` (the document's model
+index is rebuilt once per build instead of once per root and per nested freeze),
 :func:`skip_document_validation` (Bokeh's per-session document checks, which the tests run
-instead). :func:`serve_arguments` holds the ``panel serve`` options of ``railnoise serve``.
+instead) and :mod:`railnoise_app.bokeh_speedups` (Bokeh's property defaults without recomputing
+three constant lookups on every read). :func:`serve_arguments` holds the ``panel serve`` options of ``railnoise serve``.
 
 Nothing here imports Panel at import time. The freeze must happen before the first session
 exists (else that session's document would be frozen and never collected), so it runs in
@@ -114,7 +115,8 @@ def prepare_process() -> bool:
     serve``, ``railnoise serve``): it builds one throw-away dashboard with every tab (no
     document, nothing computed for hidden tabs) so that lazily imported modules are loaded,
     disposes it, collects, and freezes what is left: only import-time objects. It also turns
-    off Bokeh's per-session document checks (:func:`skip_document_validation`). Returns the
+    off Bokeh's per-session document checks (:func:`skip_document_validation`) and memoises three
+lookups of Bokeh's property defaults (:mod:`railnoise_app.bokeh_speedups`). Returns the
     result of :func:`configure_gc`.
     """
     from .dashboard import Dashboard
@@ -126,6 +128,8 @@ def prepare_process() -> bool:
     dash.dispose()
     del dash, page
     skip_document_validation()
+    from . import bokeh_speedups
+    bokeh_speedups.install()
     gc.collect()
     return configure_gc(freeze=True)
 

@@ -113,9 +113,11 @@ def test_one_seed_is_todays_study_exactly():
             assert c["total_dba"][0] == one.sound_power.total_dba
             assert c["total_dba_mean"][0] == c["total_dba"][0]
             assert np.isnan(c["total_dba_ci95"][0])
+        # the golden file across machines: its stated tolerance (floating-point, BLAS and thread
+        # order differ; 1e-9 dB(A) failed by 3e-9 on a clean CI clone); in-process: exact above
         i = GOLDEN["speeds_mps"].index(24.0)
         assert default.cases[case]["total_dba"][0] == pytest.approx(GOLDEN["cases"][case]["total_dba"][i],
-                                                                    abs=1e-9)
+                                                                    abs=GOLDEN["tolerances"]["total_dba"])
     js = default.to_dict()
     assert js["seeds"] == [1] and js["difference_dba_ci95"] == [None]
     assert js["difference_dba_mean"] == pytest.approx(list(default.difference_dba()), abs=0)

@@ -20,7 +20,8 @@ from collections.abc import Callable, Iterable
 
 import numpy as np
 from bokeh.models import (ColorBar, ColumnDataSource, CustomJSHover, DataRange1d, FixedTicker,
-                          HoverTool, Legend, Range1d, Span)
+                          HoverTool, Legend, LegendItem, Line, Range1d, Span)
+from bokeh.core.properties import value
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
@@ -182,6 +183,17 @@ def new_figure(title: str, x_label: str, y_label: str, *, x_log: bool = False,
     return fig
 
 
+def annotations(fig, kind) -> list:
+    """The annotations of type ``kind`` (Legend, ColorBar, Span …) in the side panels of ``fig``.
+
+    Where Bokeh keeps them (``center``, ``above``, ``below``, ``left``, ``right``): a look at
+    five lists, where ``fig.select(type=kind)`` walks the figure's whole model graph (≈ 2 ms
+    each, four times per figure on every new session's first page).
+    """
+    return [o for side in ("center", "above", "below", "left", "right")
+            for o in getattr(fig, side) if isinstance(o, kind)]
+
+
 def _set_fonts(fig) -> None:
     """:data:`FONT_SIZES` on the title, axes, legends and colour bars of ``fig``."""
     if fig.title is not None:
@@ -189,21 +201,52 @@ def _set_fonts(fig) -> None:
     for axis in (*fig.xaxis, *fig.yaxis):
         axis.axis_label_text_font_size = FONT_SIZES["axis_label"]
         axis.major_label_text_font_size = FONT_SIZES["tick_label"]
-    for legend in fig.select(type=Legend):
+    for legend in annotations(fig, Legend):
         legend.label_text_font_size = FONT_SIZES["legend"]
-    for bar in fig.select(type=ColorBar):
+    for bar in annotations(fig, ColorBar):
         bar.title_text_font_size = FONT_SIZES["axis_label"]
         bar.major_label_text_font_size = FONT_SIZES["tick_label"]
 
 
+#: keywords of :func:`add_line` that belong to the renderer, not the glyph (as in ``fig.line``)
+_RENDERER_ARGS = ("level", "visible", "x_range_name", "y_range_name", "muted", "view")
+
+
 def add_line(fig, source: ColumnDataSource, x: str, y: str, label: str | None, i: int = 0, **kw):
     """A line glyph of ``source[x], source[y]`` in palette colour ``i``; ``label`` is its legend
-    entry and renderer name (``$name`` in a hover)."""
-    style = dict(line_width=2, color=PALETTE[i % len(PALETTE)])
+    entry and renderer name (``$name`` in a hover).
+
+    ``kw`` are :class:`~bokeh.models.Line` properties (``color`` sets ``line_color``). The
+    renderer is built directly rather than by ``fig.line``, which also makes a non-selection and
+    a muted copy of every glyph: two models more per line for each new session to build, send
+    and keep, unused here (no selection tools; legends hide lines, they do not mute them), and
+    what ``"auto"`` gives in the browser anyway.
+    """
+    style = dict(line_width=2, line_color=PALETTE[i % len(PALETTE)])
+    for short in ("color", "alpha"):
+        if short in kw:
+            kw[f"line_{short}"] = kw.pop(short)
+    renderer_kw = {k: kw.pop(k) for k in _RENDERER_ARGS if k in kw}
     style.update(kw)
+    renderer = fig.add_glyph(source, Line(x=x, y=y, **style), name=label, **renderer_kw)
     if label is not None:
-        style.update(legend_label=label, name=label)
-    return fig.line(x, y, source=source, **style)
+        _legend_entry(fig, label, renderer)
+    return renderer
+
+
+def _legend_entry(fig, label: str, renderer) -> None:
+    """``renderer`` under the legend entry ``label`` (what ``legend_label=`` does in
+    ``bokeh.plotting``: one unnamed Legend per figure, one item per label)."""
+    legends = [legend for legend in annotations(fig, Legend) if legend.name is None]
+    if not legends:
+        legends = [Legend()]
+        fig.add_layout(legends[0])
+    label_spec = value(label)
+    for item in legends[0].items:
+        if item.label == label_spec:
+            item.renderers.append(renderer)
+            return
+    legends[0].items.append(LegendItem(label=label_spec, renderers=[renderer]))
 
 
 def add_hover(fig, renderers, tooltips, mode: str = "vline", formatters=None):
@@ -241,7 +284,7 @@ def place_legend(fig, location: str = "top_right", *, side: str | None = LEGEND_
         width, :data:`LEGEND_CSS`), ``"above"``, ``"right"`` or ``"left"`` (a column beside the
         frame); None keeps it inside at ``location``.
     """
-    for legend in list(fig.select(type=Legend)):
+    for legend in annotations(fig, Legend):
         legend.click_policy = "hide"
         legend.label_text_font_size = FONT_SIZES["legend"]
         if side is None:

@@ -18,7 +18,7 @@ import panel as pn
 import param
 from bokeh.models import ColorBar, GlyphRenderer, Legend, Span, Title
 
-from .live import document_batch, wrap_title
+from .live import annotations, document_batch, wrap_title
 
 __all__ = ["PresenterMode", "presenter_toggle", "register_figure", "presenter_hook", "PRESENTER_CLASS",
            "FONT_SCALE", "LINE_SCALE", "HEIGHT_SCALE"]
@@ -61,11 +61,11 @@ def _style_props(fig):
     for axis in (*fig.xaxis, *fig.yaxis):
         out += [(axis, "axis_label_text_font_size", "font"), (axis, "major_label_text_font_size", "font"),
                 (axis, "major_tick_line_width", "line"), (axis, "axis_line_width", "line")]
-    for legend in fig.select(type=Legend):
+    for legend in annotations(fig, Legend):
         out += [(legend, "label_text_font_size", "font"), (legend, "glyph_width", "size")]
-    for bar in fig.select(type=ColorBar):
+    for bar in annotations(fig, ColorBar):
         out += [(bar, "title_text_font_size", "font"), (bar, "major_label_text_font_size", "font")]
-    for span in fig.select(type=Span):
+    for span in annotations(fig, Span):
         out.append((span, "line_width", "line"))
     for r in fig.renderers:
         if isinstance(r, GlyphRenderer) and "line_width" in r.glyph.properties():

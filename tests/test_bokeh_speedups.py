@@ -1,0 +1,139 @@
+"""The memoised Bokeh lookups (railnoise_app/bokeh_speedups.py) give Bokeh's own answers."""
+from __future__ import annotations
+
+import json
+
+import holoviews  # noqa: F401  (its Bokeh models are defined on import, like in the server)
+import panel  # noqa: F401
+import pytest
+from bokeh.core.has_props import HasProps
+from bokeh.core.property.descriptors import PropertyDescriptor
+from bokeh.document import Document
+from bokeh.embed.util import standalone_docs_json
+from bokeh.themes import built_in_themes
+
+from railnoise_app import bokeh_speedups
+
+
+def _all_classes():
+    seen, todo = [], [HasProps]
+    while todo:
+        cls = todo.pop()
+        for sub in cls.__subclasses__():
+            if sub not in seen:
+                seen.append(sub)
+                todo.append(sub)
+    return seen
+
+
+def _answer(fn, *args):
+    """The result of ``fn(*args)``, or the type of the exception it raises (deprecated alias
+    descriptors raise AttributeError in Bokeh's own function: so must the memoised one)."""
+    try:
+        return fn(*args)
+    except Exception as exc:  # noqa: BLE001
+        return type(exc)
+
+
+@pytest.fixture
+def patched():
+    was = bokeh_speedups.installed()
+    assert bokeh_speedups.install()
+    yield
+    if not was:
+        bokeh_speedups.uninstall()
+
+
+def test_install_patches_and_uninstall_restores():
+    was = bokeh_speedups.installed()
+    try:
+        bokeh_speedups.uninstall()
+        plain = HasProps.__dict__["themed_values"]
+        assert bokeh_speedups.install() and bokeh_speedups.installed()
+        assert HasProps.__dict__["themed_values"] is not plain
+        assert HasProps.__dict__["themed_values"].__wrapped__ is plain
+        assert bokeh_speedups.install()  # idempotent
+    finally:
+        bokeh_speedups.uninstall()
+        assert HasProps.__dict__["themed_values"] is plain
+        if was:
+            bokeh_speedups.install()
+    assert bokeh_speedups.installed() == was
+
+
+def test_env_switch_leaves_bokeh_alone(monkeypatch):
+    was = bokeh_speedups.installed()
+    bokeh_speedups.uninstall()
+    try:
+        monkeypatch.setenv(bokeh_speedups.ENV, "0")
+        assert bokeh_speedups.install() is False and not bokeh_speedups.installed()
+    finally:
+        monkeypatch.delenv(bokeh_speedups.ENV)
+        if was:
+            bokeh_speedups.install()
+
+
+def test_overridden_defaults_and_unstable_defaults_equal_bokehs(patched):
+    """Every model class Bokeh, Panel and HoloViews define: the same merged overrides, and the
+    same unstable-default answer for every property (twice: the second from the cache)."""
+    classes = _all_classes()
+    assert len(classes) > 300
+    orig_od = HasProps.__dict__["_overridden_defaults"].__func__.__wrapped__
+    orig_hud = PropertyDescriptor.has_unstable_default.__wrapped__
+    n = 0
+    for cls in classes:
+        assert cls._overridden_defaults() == orig_od(cls), cls
+        assert cls._overridden_defaults() == orig_od(cls), cls
+        obj = cls.__new__(cls)  # only its type is read (abstract classes cannot be built)
+        for name in cls.properties(_with_props=False):
+            descriptor = cls.lookup(name)
+            method = type(descriptor).has_unstable_default
+            if getattr(method, "__wrapped__", None) is not orig_hud:
+                continue  # (alias descriptors have their own, unpatched)
+            expected = _answer(orig_hud, descriptor, obj)
+            assert _answer(method, descriptor, obj) == expected, (cls, name)
+            assert _answer(method, descriptor, obj) == expected, (cls, name)
+            n += 1
+    assert n > 5000
+
+
+def test_themed_values_follow_apply_theme(patched):
+    from bokeh.models import Plot, Title
+    title = Title(text="t")
+    orig = HasProps.__dict__["themed_values"].__wrapped__
+    assert title.themed_values() is None and orig(title) is None
+    theme = {"text_font_size": "20px"}
+    title.apply_theme(theme)
+    assert title.themed_values() is theme and orig(title) is theme
+    assert title.text_font_size == "20px"
+    title.apply_theme({})
+    assert title.themed_values() is None and orig(title) is None
+    assert title.text_font_size != "20px"
+    Plot()  # still builds
+
+
+def _figure_json():
+    from bokeh.plotting import figure
+    fig = figure(title="a", x_axis_type="log", tools="pan,box_zoom,reset")
+    fig.line([1, 2, 3], [3, 1, 2], legend_label="x", line_width=2)
+    doc = Document()
+    doc.theme = built_in_themes["dark_minimal"]
+    doc.add_root(fig)
+    (out,) = standalone_docs_json([fig]).values()  # (keyed by a random document id)
+    return json.dumps(out, sort_keys=True)
+
+
+def test_serialised_document_is_the_same_with_and_without(patched):
+    """A themed figure serialises to the same JSON (ids aside) with the memoised lookups."""
+    import re
+
+    def strip_ids(text):
+        return re.sub(r'"p\d+"', '"id"', re.sub(r'"id": "[^"]*"', '"id": ""', text))
+
+    with_speedups = strip_ids(_figure_json())
+    bokeh_speedups.uninstall()
+    try:
+        plain = strip_ids(_figure_json())
+    finally:
+        bokeh_speedups.install()
+    assert with_speedups == plain
