@@ -341,3 +341,31 @@ def test_live_updates_build_no_holoviews_elements(monkeypatch):
     views[0].frequency = 400.0
     assert all(f.n_updates > k for f, k in zip(figs, n))
     assert made == []
+
+
+def test_add_line_builds_one_glyph_per_line_with_its_legend_entry():
+    """add_line makes what ``fig.line(..., legend_label=...)`` shows, without the non-selection
+    and muted glyph copies (``"auto"``: BokehJS derives them if ever needed)."""
+    from bokeh.models import GlyphRenderer, Legend, Line
+
+    from railnoise_app.views.live import add_line, annotations, place_legend
+    fig = new_figure("t", "Frequency [Hz]", "Level [dB]")
+    src = ColumnDataSource({"x": [1.0, 2.0], "a": [3.0, 4.0], "b": [5.0, 6.0]})
+    r1 = add_line(fig, src, "x", "a", "first", 0)
+    r2 = add_line(fig, src, "x", "b", "second", 1, line_dash="dashed", color="gray", visible=False)
+    r3 = add_line(fig, src, "x", "b", "second", 2)  # a second line under the same entry
+    r4 = add_line(fig, src, "x", "a", None, 3)  # no legend entry
+    for r in (r1, r2, r3, r4):
+        assert isinstance(r, GlyphRenderer) and isinstance(r.glyph, Line)
+        assert r.nonselection_glyph == "auto" and r.muted_glyph == "auto"
+        assert r.data_source is src
+    assert (r1.glyph.x, r1.glyph.y, r1.name, r1.glyph.line_width) == ("x", "a", "first", 2)
+    assert (r2.glyph.line_dash, r2.glyph.line_color, r2.visible) == ([6], "gray", False)
+    assert r4.name is None
+    (legend,) = annotations(fig, Legend)
+    items = {item.label.value: item.renderers for item in legend.items}
+    assert items == {"first": [r1], "second": [r2, r3]}
+    assert fig.renderers == [r1, r2, r3, r4]
+    assert len([m for m in fig.references() if isinstance(m, Line)]) == 4
+    place_legend(fig)
+    assert annotations(fig, Legend) == [legend] and legend in fig.below and legend.click_policy == "hide"
