@@ -137,3 +137,78 @@ def test_serialised_document_is_the_same_with_and_without(patched):
     finally:
         bokeh_speedups.install()
     assert with_speedups == plain
+
+
+def _dashboard_document():
+    import panel as pn
+
+    from railnoise_app.app import create_app
+    from railnoise_app.serving import frozen_models
+    doc = Document()
+    pn.state.curdoc = doc
+    try:
+        with frozen_models(doc):
+            create_app(template=True, sync_url=False).server_doc(doc)
+    finally:
+        pn.state.curdoc = None
+    return doc
+
+
+def _query_patched() -> bool:
+    return getattr(HasProps.query_properties_with_values, "__wrapped__", None) is not None
+
+
+@pytest.mark.parametrize("first", ["bokeh", "memoised"])
+def test_dashboard_document_serialises_the_same(first):
+    """The served dashboard's whole document (≈ 270 Bokeh models, Panel's and ours, themed by
+    the template's design): the same JSON from Bokeh's functions and from the memoised ones, in
+    either order (reading a default has no side effect that changes the next serialisation)."""
+    was = bokeh_speedups.installed()
+    try:
+        bokeh_speedups.uninstall()
+        doc = _dashboard_document()
+        out = {}
+        for mode in ([first, "memoised" if first == "bokeh" else "bokeh"]):
+            if mode == "memoised":
+                assert bokeh_speedups.install()
+                if not _query_patched():
+                    pytest.skip("this Bokeh's query_properties_with_values is not the one "
+                                "bokeh_speedups copies: Bokeh's own is kept (checked below)")
+            else:
+                bokeh_speedups.uninstall()
+            out[mode] = json.dumps(doc.to_json(deferred=False), sort_keys=True)  # (buffers inline)
+        assert out["bokeh"] == out["memoised"]
+        assert len(doc.models) > 200
+    finally:
+        bokeh_speedups.uninstall()
+        if was:
+            bokeh_speedups.install()
+
+
+def test_query_is_replaced_only_for_the_bokeh_it_copies(monkeypatch):
+    was = bokeh_speedups.installed()
+    bokeh_speedups.uninstall()
+    try:
+        monkeypatch.setattr(bokeh_speedups, "QUERY_SOURCE_SHA256", "0" * 16)
+        assert bokeh_speedups.install() and not _query_patched()  # the other three still are
+        assert getattr(HasProps.themed_values, "__wrapped__", None) is not None
+        bokeh_speedups.uninstall()
+        monkeypatch.undo()
+        if bokeh_speedups._query_source_matches():
+            assert bokeh_speedups.install() and _query_patched()
+    finally:
+        bokeh_speedups.uninstall()
+        if was:
+            bokeh_speedups.install()
+
+
+def test_unset_required_property_still_raises_when_serialised(patched):
+    """A property without a default raises on serialisation, as in Bokeh (never skipped)."""
+    from bokeh.core.property.descriptors import UnsetValueError
+    from bokeh.models import GlyphRenderer, Slider
+    assert _query_patched() == bokeh_speedups._query_source_matches()
+    slider = Slider(start=0, end=1, value=0.5, step=0.1)
+    assert "value" in slider.properties_with_values(include_defaults=False)
+    assert "title" not in slider.properties_with_values(include_defaults=False)
+    with pytest.raises(UnsetValueError, match="data_source"):
+        GlyphRenderer().properties_with_values(include_defaults=False)
