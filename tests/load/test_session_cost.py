@@ -34,12 +34,12 @@ NEW_SESSIONS = 3
 #: first page of a new session with the class connected [s] (issue 15: 2 s)
 MAX_FIRST_PAGE_S = 2.0
 #: server CPU per new session [s]. Issue 15 asks for 0.15 s, which the dashboard as built now
-#: does not reach: ``benchmarks/bench_session.py`` measured 0.44 s on this 2-core machine when
-#: quiet (2026-12-22; 0.63 s before lines lost their unused glyph copies and Bokeh's default
-#: lookups were memoised), up to ~1 s while it is shared with other heavy work. The first
-#: page is ~270 Bokeh models and ~90 Panel objects at ~1 ms each to build, theme and
-#: serialise. This bound is a regression guard with room for a busy machine; lower it as the
-#: per-session build gets cheaper.
+#: does not reach: ``benchmarks/bench_session.py`` measured 0.38-0.41 s on this 2-core machine
+#: when quiet (2026-12-22; 0.63-0.97 s the same day before lines lost their unused glyph
+#: copies and Bokeh's default lookups were memoised: the machine's speed drifts), more while
+#: it is shared with other heavy work. The first page is ~270 Bokeh models and ~60 Panel
+#: objects at ~1 ms each to build and theme. This bound is a regression guard with room for a
+#: busy machine; lower it as the per-session build gets cheaper.
 MAX_SESSION_CPU_S = 0.75
 
 
