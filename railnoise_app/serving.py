@@ -26,7 +26,8 @@ websocket. Three process-wide settings here trim it: :func:`frozen_models` (the 
 index is rebuilt once per build instead of once per root and per nested freeze),
 :func:`skip_document_validation` (Bokeh's per-session document checks, which the tests run
 instead) and :mod:`railnoise_app.bokeh_speedups` (Bokeh's property defaults without recomputing
-three constant lookups on every read). :func:`serve_arguments` holds the ``panel serve`` options of ``railnoise serve``.
+three constant lookups on every read, and serialisation without reading the defaults it drops).
+:func:`serve_arguments` holds the ``panel serve`` options of ``railnoise serve``.
 
 Nothing here imports Panel at import time. The freeze must happen before the first session
 exists (else that session's document would be frozen and never collected), so it runs in
@@ -115,9 +116,8 @@ def prepare_process() -> bool:
     serve``, ``railnoise serve``): it builds one throw-away dashboard with every tab (no
     document, nothing computed for hidden tabs) so that lazily imported modules are loaded,
     disposes it, collects, and freezes what is left: only import-time objects. It also turns
-    off Bokeh's per-session document checks (:func:`skip_document_validation`) and memoises three
-lookups of Bokeh's property defaults (:mod:`railnoise_app.bokeh_speedups`). Returns the
-    result of :func:`configure_gc`.
+    off Bokeh's per-session document checks (:func:`skip_document_validation`) and installs
+    :mod:`railnoise_app.bokeh_speedups`. Returns the result of :func:`configure_gc`.
     """
     from .dashboard import Dashboard
     dash = Dashboard()

@@ -14,6 +14,8 @@ from bokeh.themes import built_in_themes
 
 from railnoise_app import bokeh_speedups
 
+from .served_doc import served_document
+
 
 def _all_classes():
     seen, todo = [], [HasProps]
@@ -36,6 +38,18 @@ def _answer(fn, *args):
 
 
 @pytest.fixture
+def unpatched():
+    """Bokeh's own functions when the test starts; the process's state (patched or not) after."""
+    was = bokeh_speedups.installed()
+    bokeh_speedups.uninstall()
+    yield
+    bokeh_speedups.uninstall()
+    if was:
+        bokeh_speedups.install()
+    assert bokeh_speedups.installed() == was
+
+
+@pytest.fixture
 def patched():
     was = bokeh_speedups.installed()
     assert bokeh_speedups.install()
@@ -44,33 +58,20 @@ def patched():
         bokeh_speedups.uninstall()
 
 
-def test_install_patches_and_uninstall_restores():
-    was = bokeh_speedups.installed()
-    try:
-        bokeh_speedups.uninstall()
-        plain = HasProps.__dict__["themed_values"]
-        assert bokeh_speedups.install() and bokeh_speedups.installed()
-        assert HasProps.__dict__["themed_values"] is not plain
-        assert HasProps.__dict__["themed_values"].__wrapped__ is plain
-        assert bokeh_speedups.install()  # idempotent
-    finally:
-        bokeh_speedups.uninstall()
-        assert HasProps.__dict__["themed_values"] is plain
-        if was:
-            bokeh_speedups.install()
-    assert bokeh_speedups.installed() == was
-
-
-def test_env_switch_leaves_bokeh_alone(monkeypatch):
-    was = bokeh_speedups.installed()
+def test_install_patches_and_uninstall_restores(unpatched):
+    plain = HasProps.__dict__["themed_values"]
+    assert bokeh_speedups.install() and bokeh_speedups.installed()
+    assert HasProps.__dict__["themed_values"] is not plain
+    assert HasProps.__dict__["themed_values"].__wrapped__ is plain
+    assert bokeh_speedups.install()  # idempotent
     bokeh_speedups.uninstall()
-    try:
-        monkeypatch.setenv(bokeh_speedups.ENV, "0")
-        assert bokeh_speedups.install() is False and not bokeh_speedups.installed()
-    finally:
-        monkeypatch.delenv(bokeh_speedups.ENV)
-        if was:
-            bokeh_speedups.install()
+    assert HasProps.__dict__["themed_values"] is plain
+
+
+def test_env_switch_leaves_bokeh_alone(unpatched, monkeypatch):
+    monkeypatch.setenv(bokeh_speedups.ENV, "0")
+    assert bokeh_speedups.install() is False and not bokeh_speedups.installed()
+    monkeypatch.delenv(bokeh_speedups.ENV)
 
 
 def test_overridden_defaults_and_unstable_defaults_equal_bokehs(patched):
@@ -139,34 +140,16 @@ def test_serialised_document_is_the_same_with_and_without(patched):
     assert with_speedups == plain
 
 
-def _dashboard_document():
-    import panel as pn
-
-    from railnoise_app.app import create_app
-    from railnoise_app.serving import frozen_models
-    doc = Document()
-    pn.state.curdoc = doc
-    try:
-        with frozen_models(doc):
-            create_app(template=True, sync_url=False).server_doc(doc)
-    finally:
-        pn.state.curdoc = None
-    return doc
-
-
 def _query_patched() -> bool:
     return getattr(HasProps.query_properties_with_values, "__wrapped__", None) is not None
 
 
 @pytest.mark.parametrize("first", ["bokeh", "memoised"])
-def test_dashboard_document_serialises_the_same(first):
+def test_dashboard_document_serialises_the_same(unpatched, first):
     """The served dashboard's whole document (≈ 270 Bokeh models, Panel's and ours, themed by
     the template's design): the same JSON from Bokeh's functions and from the memoised ones, in
     either order (reading a default has no side effect that changes the next serialisation)."""
-    was = bokeh_speedups.installed()
-    try:
-        bokeh_speedups.uninstall()
-        doc = _dashboard_document()
+    with served_document() as (doc, _):
         out = {}
         for mode in ([first, "memoised" if first == "bokeh" else "bokeh"]):
             if mode == "memoised":
@@ -179,27 +162,16 @@ def test_dashboard_document_serialises_the_same(first):
             out[mode] = json.dumps(doc.to_json(deferred=False), sort_keys=True)  # (buffers inline)
         assert out["bokeh"] == out["memoised"]
         assert len(doc.models) > 200
-    finally:
-        bokeh_speedups.uninstall()
-        if was:
-            bokeh_speedups.install()
 
 
-def test_query_is_replaced_only_for_the_bokeh_it_copies(monkeypatch):
-    was = bokeh_speedups.installed()
+def test_query_is_replaced_only_for_the_bokeh_it_copies(unpatched, monkeypatch):
+    monkeypatch.setattr(bokeh_speedups, "QUERY_SOURCE_SHA256", "0" * 16)
+    assert bokeh_speedups.install() and not _query_patched()  # the other three still are
+    assert getattr(HasProps.themed_values, "__wrapped__", None) is not None
     bokeh_speedups.uninstall()
-    try:
-        monkeypatch.setattr(bokeh_speedups, "QUERY_SOURCE_SHA256", "0" * 16)
-        assert bokeh_speedups.install() and not _query_patched()  # the other three still are
-        assert getattr(HasProps.themed_values, "__wrapped__", None) is not None
-        bokeh_speedups.uninstall()
-        monkeypatch.undo()
-        if bokeh_speedups._query_source_matches():
-            assert bokeh_speedups.install() and _query_patched()
-    finally:
-        bokeh_speedups.uninstall()
-        if was:
-            bokeh_speedups.install()
+    monkeypatch.undo()
+    if bokeh_speedups._query_source_matches():
+        assert bokeh_speedups.install() and _query_patched()
 
 
 def test_unset_required_property_still_raises_when_serialised(patched):

@@ -170,24 +170,13 @@ def test_skip_document_validation_respects_an_explicit_setting(monkeypatch):
 def test_served_document_passes_bokehs_checks():
     """What ``skip_document_validation`` skips while serving is checked here: the document of
     a served session (template, first page, sidebar) has no Bokeh validation error."""
-    import panel as pn
     from bokeh.core.validation.check import check_integrity
-    from bokeh.document import Document
-    from panel.io.state import set_curdoc
 
-    from railnoise_app.app import create_app
-    doc = Document()
-    with set_curdoc(doc), serving.frozen_models(doc):
-        tmpl = create_app(template=True, sync_url=False)
-        tmpl.server_doc(doc)
-    try:
+    from .served_doc import served_document
+    with served_document() as (doc, _):
         issues = check_integrity(doc.models)
         assert issues.error == [], [f"{e.code} {e.name}: {e.text}" for e in issues.error]
         assert len(doc.models) > 100  # the whole page was checked
-    finally:
-        tmpl.dashboard.dispose()
-        doc.clear()
-        pn.state.reset()
 
 
 def test_app_module_is_not_served_when_imported():
