@@ -25,9 +25,10 @@ serialising a model reads every default it then drops:
   function is the one this was written against (:data:`QUERY_SOURCE_SHA256`, Bokeh 3.9), else
   Bokeh's own stays.
 
-Measured with ``benchmarks/bench_session.py`` (the README's Capacity table): about a quarter of
-a new session's server CPU (the serialisation for the websocket alone: about half). The answers are the same as Bokeh's (``tests/test_bokeh_speedups.py``
-compares them for every model class Bokeh, Panel and HoloViews define, and a served
+Measured with ``benchmarks/bench_session_build.py`` (interleaved with Bokeh's own in one
+process; the README's Capacity table): −32 % of a new session's server CPU, −70 % of the
+serialisation for the websocket. The
+answers are the same as Bokeh's (``tests/test_bokeh_speedups.py`` compares them for every model class Bokeh, Panel and HoloViews define, and a served
 dashboard's whole document serialised both ways). Installed by
 :func:`install` from :func:`railnoise_app.serving.prepare_process` (``panel serve --setup
 railnoise_app/serve_setup.py``, i.e. ``make serve`` and ``railnoise serve``), not on import and
@@ -43,8 +44,8 @@ __all__ = ["install", "installed", "uninstall", "ENV", "QUERY_SOURCE_SHA256"]
 #: environment variable: "0" leaves Bokeh unpatched (for comparisons)
 ENV = "RAILNOISE_BOKEH_SPEEDUPS"
 
-#: SHA-256 of the source of ``HasProps.query_properties_with_values`` that
-#: :func:`_query_properties_with_values` copies (Bokeh 3.9.2)
+#: first 16 hex digits of the SHA-256 of the source of ``HasProps.query_properties_with_values``
+#: that :func:`_make_query_properties_with_values` copies (Bokeh 3.9.2)
 QUERY_SOURCE_SHA256 = "e864a09d384658f4"
 
 _ORIGINALS: dict = {}
@@ -143,7 +144,8 @@ def _expected_shape() -> bool:
 
 
 def install() -> bool:
-    """Memoise the three lookups (idempotent). Returns whether Bokeh is patched now."""
+    """Memoise the three lookups and, for the Bokeh it copies, the serialisation query
+    (idempotent). Returns whether Bokeh is patched now."""
     if installed():
         return True
     if os.environ.get(ENV, "1").strip() == "0" or not _expected_shape():

@@ -1,0 +1,96 @@
+"""A new session's document built in-process, with and without ``railnoise_app/bokeh_speedups.py``.
+
+Builds what ``app.py`` builds for a new session (the dashboard, its first page and template, every
+Bokeh model, frozen model index as served) and serialises it for the websocket
+(``Document.to_json``), ``--pairs`` times with Bokeh's own functions and with the memoised ones,
+alternating (on this machine the CPU speed drifts by up to 1.5× within minutes: only interleaved
+runs compare). Thread CPU time per phase; medians printed. ``benchmarks/bench_session.py``
+measures the same through a real ``panel serve`` with its HTTP and websocket work.
+
+To compare with another checkout (e.g. one from before the speed-ups), run this script with
+``PYTHONPATH=<that checkout>``: a checkout without ``bokeh_speedups`` is measured as it is, in
+one column.
+
+Usage: ``.venv/bin/python benchmarks/bench_session_build.py [--pairs 20]``
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _util import machine, table  # noqa: E402
+
+#: build: ``create_app`` (Dashboard, first page, template); server_doc: every Bokeh model;
+#: to_json: the document for the websocket
+PHASES = ("build", "server_doc", "to_json", "total")
+
+
+def one_session() -> dict:
+    """Thread CPU [s] of building one session's document, by phase (the dashboard disposed)."""
+    import panel as pn
+    from bokeh.document import Document
+    from panel.io.state import set_curdoc
+
+    from railnoise_app.app import create_app
+    from railnoise_app.serving import frozen_models
+    doc = Document()
+    with set_curdoc(doc):
+        c0 = time.thread_time()
+        with frozen_models(doc):
+            tmpl = create_app(template=True, sync_url=False)
+            c1 = time.thread_time()
+            tmpl.server_doc(doc)
+        c2 = time.thread_time()
+        doc.to_json()
+        c3 = time.thread_time()
+    tmpl.dashboard.dispose()
+    doc.clear()
+    pn.state.reset()
+    return {"build": c1 - c0, "server_doc": c2 - c1, "to_json": c3 - c2, "total": c3 - c0}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--pairs", type=int, default=20, help="sessions built per variant (alternating)")
+    args = ap.parse_args(argv)
+    from railnoise_app.serving import prepare_process
+    prepare_process()  # as served: imports, warm-up, GC tuning, document checks off, speed-ups
+    for _ in range(3):
+        one_session()
+    import railnoise_app
+    try:
+        from railnoise_app import bokeh_speedups
+        # (an editable install may supply the module from another checkout than the package's)
+        own = Path(bokeh_speedups.__file__).parent == Path(railnoise_app.__file__).parent
+    except ImportError:
+        own = False
+    if not own:  # an older checkout (PYTHONPATH): measure it as it is
+        runs = [one_session() for _ in range(args.pairs)]
+        print(f"New session's document in-process ({machine()}), a checkout without "
+              f"bokeh_speedups; thread CPU, medians over {args.pairs}.\n")
+        table([[p, f"{statistics.median(r[p] for r in runs):.3f}"] for p in PHASES],
+              ["phase", "CPU [s]"])
+        return 0
+    runs = {"Bokeh's own": [], "memoised": []}
+    for _ in range(args.pairs):
+        bokeh_speedups.install()
+        runs["memoised"].append(one_session())
+        bokeh_speedups.uninstall()
+        runs["Bokeh's own"].append(one_session())
+    bokeh_speedups.install()
+    print(f"New session's document in-process ({machine()}); thread CPU, medians over "
+          f"{args.pairs} interleaved pairs.\n")
+    med = {k: {p: statistics.median(r[p] for r in v) for p in PHASES} for k, v in runs.items()}
+    own, fast = med["Bokeh's own"], med["memoised"]
+    rows = [[p, f"{own[p]:.3f}", f"{fast[p]:.3f}", f"{100 * (fast[p] / own[p] - 1):+.0f} %"]
+            for p in PHASES]
+    table(rows, ["phase", "Bokeh's own [s]", "memoised [s]", "change"])
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
