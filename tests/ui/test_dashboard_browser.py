@@ -8,6 +8,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import threading
 
 import numpy as np
 import pytest
@@ -131,17 +132,31 @@ def test_speed_study_shows_busy_indicator_and_controls_stay_live(app_page):
     wait_until(lambda: len(sv.speeds) == 25, msg="25 speeds")
     assert sv.result is None and not app_page.column("sound_power_a")[0:1] == [[1]]
     v0 = dash.simulation.speed
-    app_page.page.locator(".bk-btn", has_text="Run speed study").click()
-    # busy indicator: the progress bar shows while it runs
-    app_page.page.locator("progress").first.wait_for(state="visible", timeout=10000)
-    assert sv.running
-    app_page.screenshot("speed_study_running")
-    # the other pages stay live: the speed slider moves the model during the run
-    app_page.tab("Interaction")
-    app_page.slider("Wheel mass").wait_for(state="visible")  # the page's controls are shown
-    app_page.press_slider("Speed [m/s]", "ArrowRight", 1)
-    wait_until(lambda: dash.simulation.speed == v0 + 1, timeout=15, msg="speed slider during the run")
-    assert sv.running, "the study finished before the slider was handled (test not conclusive)"
+    # the worker holds until the slider was handled, so the check below is conclusive on a machine
+    # fast enough to finish 25 speeds first (it did on CI); the real study then runs unchanged
+    release = threading.Event()
+    real_work = sv._work
+
+    def held_work(notify=None):
+        release.wait(timeout=60)
+        return real_work(notify)
+
+    sv._work = held_work
+    try:
+        app_page.page.locator(".bk-btn", has_text="Run speed study").click()
+        # busy indicator: the progress bar shows while it runs
+        app_page.page.locator("progress").first.wait_for(state="visible", timeout=10000)
+        assert sv.running
+        app_page.screenshot("speed_study_running")
+        # the other pages stay live: the speed slider moves the model during the run
+        app_page.tab("Interaction")
+        app_page.slider("Wheel mass").wait_for(state="visible")  # the page's controls are shown
+        app_page.press_slider("Speed [m/s]", "ArrowRight", 1)
+        wait_until(lambda: dash.simulation.speed == v0 + 1, timeout=15,
+                   msg="speed slider during the run")
+        assert sv.running, "the study finished before the slider was handled"
+    finally:
+        release.set()
     app_page.tab("Speed study")
     # finally the plot: dB(A) vs speed for the three cases, 25 speeds each
     wait_until(lambda: not sv.running and sv.result is not None, timeout=60, msg="study finished")
