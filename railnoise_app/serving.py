@@ -25,7 +25,8 @@ template, ~300 Bokeh models at ~1 ms each), the HTML page, and serialising the d
 websocket. Three process-wide settings here trim it: :func:`frozen_models` (the document's model
 index is rebuilt once per build instead of once per root and per nested freeze),
 :func:`skip_document_validation` (Bokeh's per-session document checks, which the tests run
-instead) and :mod:`railnoise_app.bokeh_speedups` (Bokeh's property defaults without recomputing
+instead), :func:`skip_error_diagnostics` (Bokeh's signature check of every callback registered,
+which the tests run instead) and :mod:`railnoise_app.bokeh_speedups` (Bokeh's property defaults without recomputing
 three constant lookups on every read, and serialisation without reading the defaults it drops).
 :func:`serve_arguments` holds the ``panel serve`` options of ``railnoise serve``.
 
@@ -44,7 +45,8 @@ import sys
 import time
 
 __all__ = ["configure_gc", "prepare_process", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger",
-           "WEBSOCKET_MAX_MESSAGE_BYTES", "serve_arguments", "frozen_models", "skip_document_validation"]
+           "WEBSOCKET_MAX_MESSAGE_BYTES", "serve_arguments", "frozen_models", "skip_document_validation",
+           "skip_error_diagnostics"]
 
 #: The server's limit for one incoming websocket message [bytes] (``panel serve
 #: --websocket-max-message-size``). The largest legitimate message is an accepted upload: a
@@ -116,7 +118,8 @@ def prepare_process() -> bool:
     serve``, ``railnoise serve``): it builds one throw-away dashboard with every tab (no
     document, nothing computed for hidden tabs) so that lazily imported modules are loaded,
     disposes it, collects, and freezes what is left: only import-time objects. It also turns
-    off Bokeh's per-session document checks (:func:`skip_document_validation`) and installs
+    off Bokeh's per-session document checks (:func:`skip_document_validation`) and callback
+    signature checks (:func:`skip_error_diagnostics`) and installs
     :mod:`railnoise_app.bokeh_speedups`. Returns the result of :func:`configure_gc`.
     """
     from .dashboard import Dashboard
@@ -128,6 +131,7 @@ def prepare_process() -> bool:
     dash.dispose()
     del dash, page
     skip_document_validation()
+    skip_error_diagnostics()
     from . import bokeh_speedups
     bokeh_speedups.install()
     gc.collect()
@@ -147,6 +151,24 @@ def skip_document_validation() -> None:
         return  # an explicit choice of the person starting the server
     from bokeh.settings import settings
     settings.perform_document_validation.set_value(False)
+
+
+def skip_error_diagnostics() -> None:
+    """Do not check the signature of every callback registered on a model (in this server process).
+
+    Each ``model.on_change(attr, callback)`` runs ``inspect.signature`` on the callback (Bokeh's
+    ``perform_error_diagnostics`` setting, default on): Panel links each widget property to the
+    server that way, ~230 callbacks on a new session's first page, ~0.035 s of the server's CPU
+    per session for an answer that is the same for every session. With the setting off, Bokeh
+    also names no close matches when an unknown attribute is set on a model (the AttributeError
+    is raised all the same). The test suite checks every callback of a served session's document
+    with Bokeh's own check (``tests/test_serving.py``), so nothing is lost by skipping it while
+    serving. ``BOKEH_PERFORM_ERROR_DIAGNOSTICS=true`` in the environment keeps it.
+    """
+    if os.environ.get("BOKEH_PERFORM_ERROR_DIAGNOSTICS") is not None:
+        return  # an explicit choice of the person starting the server
+    from bokeh.settings import settings
+    settings.perform_error_diagnostics.set_value(False)
 
 
 @contextlib.contextmanager

@@ -167,6 +167,46 @@ def test_skip_document_validation_respects_an_explicit_setting(monkeypatch):
         settings.perform_document_validation.unset_value()
 
 
+def test_skip_error_diagnostics_respects_an_explicit_setting(monkeypatch):
+    from bokeh.settings import settings
+    try:
+        monkeypatch.setenv("BOKEH_PERFORM_ERROR_DIAGNOSTICS", "true")
+        serving.skip_error_diagnostics()
+        assert settings.perform_error_diagnostics() is True
+        monkeypatch.delenv("BOKEH_PERFORM_ERROR_DIAGNOSTICS")
+        serving.skip_error_diagnostics()
+        assert settings.perform_error_diagnostics() is False
+        with pytest.raises(AttributeError, match="unexpected attribute 'widht'"):
+            from bokeh.models import Div
+            Div().widht = 3  # still an error, without Bokeh's close-match list
+    finally:
+        settings.perform_error_diagnostics.unset_value()
+
+
+def test_served_document_callbacks_pass_bokehs_signature_check():
+    """What ``skip_error_diagnostics`` skips while serving is checked here: every property and
+    event callback on the models of a served session's document has the signature Bokeh expects
+    (the check Bokeh would run on registering it)."""
+    from bokeh.settings import settings
+    from bokeh.util.callback_manager import _check_callback, _nargs
+
+    from .served_doc import served_document
+    assert settings.perform_error_diagnostics()  # the tests run with Bokeh's checks on
+    n = 0
+    with served_document() as (doc, _):
+        for model in doc.models:
+            for callbacks in model._callbacks.values():
+                for callback in callbacks:
+                    _check_callback(callback, ("attr", "old", "new"))
+                    n += 1
+            for callbacks in getattr(model, "_event_callbacks", {}).values():
+                for callback in callbacks:
+                    if _nargs(callback) != 0:  # Bokeh allows callback() and callback(event)
+                        _check_callback(callback, ("event",))
+                    n += 1
+    assert n > 100  # the whole page's callbacks were checked
+
+
 def test_served_document_passes_bokehs_checks():
     """What ``skip_document_validation`` skips while serving is checked here: the document of
     a served session (template, first page, sidebar) has no Bokeh validation error."""
