@@ -139,8 +139,8 @@ def preset_buttons(dashboard) -> pn.Row:
         A label and the group (``rn-figpreset``; its tooltip lists every preset's case).
     """
     tips = "; ".join(f"{label}: {p.description}" for label, p in FIGURE_PRESETS.items())
-    group = pn.widgets.RadioButtonGroup(options=list(FIGURE_PRESETS), value=None, name="Seed figures",
-                                        button_type="light", description=tips, margin=(2, 10),
+    group = pn.widgets.RadioButtonGroup(options=list(FIGURE_PRESETS), value=None, label="Seed figures",
+                                        color="light", description=tips, margin=(2, 10),
                                         min_width=62 * len(FIGURE_PRESETS), max_width=84 * len(FIGURE_PRESETS),
                                         sizing_mode="stretch_width", css_classes=["rn-figpreset"],
                                         # one line per button: "Fig. 1", also in presenter mode

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import gc
 import urllib.request
+import weakref
 
 import pytest
 
@@ -22,6 +23,11 @@ def server_and_browser(chromium):
     import panel as pn
 
     from railnoise_app.app import create_app
+    from railnoise_app.dashboard import LIVE_DASHBOARDS
+    # dashboards alive before this server (e.g. the ui tests' when run in the same pytest
+    # call) are not this module's to count
+    global _BEFORE
+    _BEFORE = weakref.WeakSet(LIVE_DASHBOARDS)
     port = free_port()
     server = pn.serve({"app": create_app}, port=port, address="127.0.0.1", threaded=True, show=False,
                       start=True, liveness=True, websocket_origin=[f"127.0.0.1:{port}"],
@@ -40,6 +46,15 @@ def server_and_browser(chromium):
     pn.state.reset()
 
 
+_BEFORE: weakref.WeakSet = weakref.WeakSet()
+
+
+def _served_dashboards() -> list:
+    """The live dashboards of this module's server's sessions."""
+    from railnoise_app.dashboard import LIVE_DASHBOARDS
+    return [d for d in LIVE_DASHBOARDS if d not in _BEFORE]
+
+
 def _open(browser, url):
     ctx = browser.new_context(viewport={"width": 1300, "height": 900})
     page = ctx.new_page()
@@ -56,41 +71,41 @@ def _slider(page, label):
 
 
 def test_sessions_do_not_share_state(server_and_browser):
-    from railnoise_app.dashboard import LIVE_DASHBOARDS
     url, browser = server_and_browser
     a_ctx, a = _open(browser, url)
     b_ctx, b = _open(browser, url)
+    dash = []
     try:
-        dash = sorted(LIVE_DASHBOARDS, key=id)
+        dash[:] = _served_dashboards()
         assert len(dash) >= 2
-        before = {id(d): d.track.support.pad_stiffness for d in LIVE_DASHBOARDS}
+        before = {id(d): d.track.support.pad_stiffness for d in dash}
         h = _slider(a, "Pad stiffness")
         h.focus()
         for _ in range(3):
             h.press("ArrowRight")
-        wait_until(lambda: sum(d.track.support.pad_stiffness != before[id(d)] for d in LIVE_DASHBOARDS) == 1,
+        wait_until(lambda: sum(d.track.support.pad_stiffness != before[id(d)] for d in dash) == 1,
                    timeout=20, msg="exactly one session changed")
-        changed = [d for d in LIVE_DASHBOARDS if d.track.support.pad_stiffness != before[id(d)]]
+        changed = [d for d in dash if d.track.support.pad_stiffness != before[id(d)]]
         assert len(changed) == 1
         # the other page's slider still shows the default
         val_b = float(_slider(b, "Pad stiffness").get_attribute("aria-valuenow"))
         val_a = float(_slider(a, "Pad stiffness").get_attribute("aria-valuenow"))
         assert val_b != val_a
         # and the model objects are distinct per session
-        objs = [d.track.support for d in LIVE_DASHBOARDS]
+        objs = [d.track.support for d in dash]
         assert len({id(o) for o in objs}) == len(objs)
     finally:
+        dash.clear()  # no strong references left for the release test
         a_ctx.close()
         b_ctx.close()
 
 
 def test_closed_sessions_are_released(server_and_browser):
-    from railnoise_app.dashboard import LIVE_DASHBOARDS
     url, browser = server_and_browser
 
     def settle():
         gc.collect()
-        return len(LIVE_DASHBOARDS)
+        return len(_served_dashboards())
 
     wait_until(lambda: settle() == 0, timeout=30, interval=0.3, msg="earlier sessions released")
     counts = []

@@ -48,8 +48,9 @@ def launch_chromium():
     """Generator for browser fixtures: Debian's Chromium via sync Playwright (skip/fail if absent).
 
     The sync API keeps an event loop running in this thread while the browser lives, so a
-    fixture using it must end before tests that call ``asyncio.run`` (hence module/session
-    scopes chosen per suite).
+    fixture using it must end before tests that call ``asyncio.run`` (hence module/package
+    scopes chosen per suite; the ui package's browser ends with the package, so a load test run
+    after the ui tests in one pytest call can start its own).
     """
     if not Path(CHROMIUM).exists():
         if os.environ.get("CI"):
@@ -62,7 +63,7 @@ def launch_chromium():
         browser.close()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def chromium():
     yield from launch_chromium()
 
@@ -105,7 +106,7 @@ class ServedApp:
         pn.state.reset()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def served(chromium):
     app = ServedApp()
     yield app

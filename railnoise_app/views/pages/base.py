@@ -133,7 +133,7 @@ def _numbers_row(values, spec: dict, fmt: str = "{value:.1f} dB(A)") -> pn.FlexB
     """A row of ``pn.indicators.Number``: ``spec`` key → title; ``values`` a bound dict."""
     def number(key, title):
         return pn.indicators.Number(
-            name=title, value=pn.bind(lambda d, k=key: d[k], values), format=fmt,
+            label=title, value=pn.bind(lambda d, k=key: d[k], values), format=fmt,
             css_classes=[f"rn-{key.replace('_', '-')}"], font_size="30pt", title_size="11pt")
     return pn.FlexBox(*[number(k, t) for k, t in spec.items()])
 

@@ -54,7 +54,7 @@ class ListenPage(Page):
         parts = []
         for e in LISTEN_EXCITATIONS:
             level = pn.indicators.Number(
-                name="Predicted L_Aeq", value=pn.bind(lv.laeq, e, rev), format="{value:.1f} dB(A)",
+                label="Predicted L_Aeq", value=pn.bind(lv.laeq, e, rev), format="{value:.1f} dB(A)",
                 css_classes=[f"rn-listen-laeq-{e}"], font_size="24pt", title_size="10pt")
             audio = pn.pane.Audio(pn.bind(lv.audio, e, rev), sample_rate=LISTEN_SAMPLE_RATE_HZ,
                                   name=LISTEN_LABELS[e], sizing_mode="stretch_width",

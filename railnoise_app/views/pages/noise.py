@@ -50,7 +50,7 @@ class NoisePage(Page):
 
         def number(key, title, fmt="{value:.1f} dB(A)"):
             return pn.indicators.Number(
-                name=title, value=pn.bind(lambda d, k=key: d[k], numbers), format=fmt,
+                label=title, value=pn.bind(lambda d, k=key: d[k], numbers), format=fmt,
                 css_classes=[f"rn-{key.replace('_', '-')}"], **size)
         row = pn.FlexBox(number("total_dba", "Total sound power, re 1 pW"),
                          number("wheel_dba", "Wheel"), number("rail_dba", "Rail"),

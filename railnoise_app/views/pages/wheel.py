@@ -96,7 +96,7 @@ class WheelPage(Page):
         """The mode selector (options follow the FE; its value is ``wheel_view.mode``)."""
         if self._mode_select is None:
             wv = self.wheel_view
-            sel = pn.widgets.Select(name="Mode shown (by frequency)", options=wv.mode_options() or {"—": 0},
+            sel = pn.widgets.Select(label="Mode shown (by frequency)", options=wv.mode_options() or {"—": 0},
                                     value=wv.mode, css_classes=["rn-wheel-mode"])
 
             def to_view(event):
