@@ -18,7 +18,7 @@ from railnoise_app.views import figpresets
 from railnoise_app.views.figpresets import FIGURE_PRESETS, preset_config
 from railnoise_app.views.figures import FIGURES, SEED_FIGURES, caption, caption_html, figures_of_tab
 from railnoise_app.views.guide import GUIDE_TITLE, HOW_TO_READ, TRY_THIS
-from railnoise_app.views.labels import OPTION_NAMES, looks_like_identifier
+from railnoise_app.views.labels import OPTION_NAMES, in_sentence, looks_like_identifier
 
 from .upload_util import all_parts
 
@@ -57,6 +57,8 @@ def test_noise_and_receptance_captions_follow_the_state():
     assert caption("power", sc).startswith("Fig. 7(b) — sound power")
     sc.radiation.wheel_model = "mass"
     assert caption("power", sc).endswith("rigid mass")
+    sc.radiation.wheel_model = "fe"
+    assert caption("power", sc).endswith(", FE wheel")  # an acronym stays one in a sentence
     sc.support.pad_stiffness = 120e6
     assert "pads 120 MN/m" in caption("fig1", sc)
 
@@ -67,6 +69,16 @@ def test_noise_and_receptance_captions_follow_the_state():
     assert caption("fig2", sc, View).startswith("Fig. 2(b) — ")
     View.frequency = 800.0
     assert caption("fig2", sc, View).startswith("Fig. 2 — ") and "800 Hz" in caption("fig2", sc, View)
+
+
+@pytest.mark.parametrize("name, expected", [
+    ("Moving wheel (time-varying track)", "moving wheel (time-varying track)"),
+    ("FE wheel", "FE wheel"), ("ISO 3095 limit (smooth rail)", "ISO 3095 limit (smooth rail)"),
+    ("Custom section (uploaded CSV)", "custom section (uploaded CSV)"),
+    ("920 mm wheel (approximate)", "920 mm wheel (approximate)"), ("UIC 60, seed track", "UIC 60, seed track"),
+])
+def test_names_inside_captions_keep_acronyms(name, expected):
+    assert in_sentence(name) == expected
 
 
 def test_caption_html_is_escaped_text(monkeypatch):

@@ -123,7 +123,7 @@ def test_section_upload_bad_then_good(dash):
     assert len(mesh["xs"]) == modes.mesh.n_elements
     assert f"{modes.mesh.n_elements} quadratic triangles" in wv.summary()
     assert len(page.mode_selector().options) == len(modes)
-    assert "Section custom" in wv.summary()
+    assert wv.summary().startswith("Custom section (uploaded CSV): FE mass ")
 
 
 def test_unrelated_changes_recompute_nothing_new(dash):

@@ -223,7 +223,7 @@ def test_wheel_page_computes_on_show_with_table_and_receptance(dash):
     assert set(lines) == set(plots.WHEEL_LABELS.values())
     np.testing.assert_array_equal(lines[plots.WHEEL_LABELS["lateral"]]["wheel_receptance_db"], d["lateral"])
     assert live.figure.x_scale.__class__.__name__ == "LogScale"
-    assert wv.summary().startswith("Section wheel_920mm: FE mass ")
+    assert wv.summary().startswith("920 mm wheel (approximate): FE mass ")  # words, not wheel_920mm
     assert f"{len(modes)} modes up to 6000 Hz" in wv.summary()
 
 

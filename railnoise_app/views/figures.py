@@ -16,7 +16,7 @@ from typing import Callable
 
 import panel as pn
 
-from .labels import value_name
+from .labels import in_sentence, value_name
 
 __all__ = ["Figure", "FIGURES", "SEED_FIGURES", "caption", "caption_html", "caption_pane",
            "figures_of_tab"]
@@ -57,7 +57,7 @@ def _excitation(sc) -> str:
 
 
 def _model(sc) -> str:
-    return value_name("simulation", "model", sc.simulation.model).lower()
+    return in_sentence(value_name("simulation", "model", sc.simulation.model))
 
 
 def _track(sc) -> str:
@@ -139,7 +139,7 @@ FIGURES = {f.id: f for f in (
     Figure("power", "Noise", 7, lambda sc, v: "7" + _letter(sc),
            lambda sc, v: (f"sound power of wheel, rail and sleepers in one-third-octave bands, "
                           f"{_excitation(sc)}, {_speed(sc)}, "
-                          f"{value_name('radiation', 'wheel_model', sc.radiation.wheel_model).lower()}"),
+                          f"{in_sentence(value_name('radiation', 'wheel_model', sc.radiation.wheel_model))}"),
            _SIM + ("radiation.wheel_model",)),
     Figure("study", "Speed study", 8, _fixed("8"), _study_text, ("view.speeds", "view.realisations")),
     Figure("wheel_section", "Wheel", None, _fixed("11"),

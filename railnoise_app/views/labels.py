@@ -14,7 +14,7 @@ import re
 import panel as pn
 
 __all__ = ["OPTION_NAMES", "DESCRIPTIONS", "options", "choice_widget", "looks_like_identifier",
-           "value_name"]
+           "value_name", "in_sentence"]
 
 #: ``(object, parameter)`` → {value: display name}.
 OPTION_NAMES = {
@@ -102,6 +102,27 @@ def value_name(obj: str, name: str, value) -> str:
         return preset_name(name.split("_")[0], value)
     names = OPTION_NAMES.get((obj, name), {})
     return names.get(value, str(value).replace("_", " "))
+
+
+def in_sentence(name: str) -> str:
+    """A display name inside a sentence: capitalised words lower-cased, acronyms kept.
+
+    ``"Moving wheel (time-varying track)"`` → ``"moving wheel (time-varying track)"``,
+    ``"FE wheel"`` → ``"FE wheel"``, ``"ISO 3095 limit"`` → ``"ISO 3095 limit"``.
+
+    Parameters
+    ----------
+    name : str
+        A display name (:func:`value_name`).
+
+    Returns
+    -------
+    str
+    """
+    def word(m):
+        w = m.group(0)
+        return w.lower() if w[0].isupper() and (len(w) == 1 or w[1:].islower()) else w
+    return re.sub(r"[^\W\d_]+", word, name)
 
 
 def options(obj: str, name: str, values) -> dict:

@@ -26,7 +26,7 @@ from ..results import PassbyResult
 from . import ModelWatcher, plots, scenario_models
 from .live import LiveFigure, add_hover, add_line, new_figure, place_legend, vspan
 from .plots import BAND, LAF, PTIME, RECEIVER_LABELS, RLEVEL
-from .labels import value_name
+from .labels import in_sentence, value_name
 
 __all__ = ["PassbyView", "PASSBY_NUMBERS"]
 
@@ -79,8 +79,8 @@ class PassbyView(ModelWatcher):
         return (f"{r.n_axles} axles, train {r.train_length_m:g} m at {r.speed_mps:g} m/s "
                 f"({r.speed_mps * 3.6:.0f} km/h): T_p = {r.pass_by_time_s:.2f} s. Receiver "
                 f"{rec.distance:g} m from the track centre, {rec.height:g} m above the rail head, "
-                f"{value_name('receiver', 'ground', rec.ground).lower()}, "
-                f"{value_name('receiver', 'directivity', rec.directivity).lower()} directivity. TEL of the wheels "
+                f"{in_sentence(value_name('receiver', 'ground', rec.ground))}, "
+                f"{in_sentence(value_name('receiver', 'directivity', rec.directivity))} directivity. TEL of the wheels "
                 f"{r.component_tel_db['wheel']:.1f}, rails {r.component_tel_db['rail']:.1f}, "
                 f"sleepers {r.component_tel_db['sleeper']:.1f} dB(A).")
 

@@ -23,6 +23,7 @@ from bokeh.models import ColumnDataSource
 from ..models.wheel_fe import WheelFE
 from ..physics.wheel_fe import FEModes, contact_receptance
 from . import ModelWatcher, plots, scenario_models, wheel_data, wheel_figures
+from .labels import value_name
 from .live import LiveFigure, add_hover, add_line, new_figure, place_legend
 from .plots import WFREQ, WHEEL_COMPONENTS, WHEEL_LABELS, WMAG
 
@@ -177,7 +178,7 @@ class WheelView(ModelWatcher):
         if r is None:
             return ""
         m, c = r.modes, r.config
-        return (f"Section {c['section']}: FE mass {m.mass_kg:.1f} kg, rolling radius "
+        return (f"{value_name('wheel_fe', 'section', c['section'])}: FE mass {m.mass_kg:.1f} kg, rolling radius "
                 f"{m.contact_r * 1e3:.1f} mm at {m.contact_z * 1e3:g} mm from the web plane; "
                 f"{len(m)} modes up to {m.f_max:.0f} Hz (n = 0…{m.n_max}), "
                 f"{m.mesh.n_elements} quadratic triangles (h = {m.mesh.element_size * 1e3:g} mm), "

@@ -90,7 +90,7 @@ class WheelPage(Page):
                          text_alert(self.param.section_status, "success"), reset,
                          "The FE takes 1–2 s after a change of section, contact offset, mesh or "
                          "range (then it is cached). The noise chain uses these modes with the "
-                         "Noise page's wheel model 'fe'.")
+                         "Noise page's wheel model “FE wheel”.")
 
     def mode_selector(self) -> pn.widgets.Select:
         """The mode selector (options follow the FE; its value is ``wheel_view.mode``)."""
