@@ -184,8 +184,12 @@ def test_study_tab_runs_on_demand_only(dash):
     import inspect
     assert any(inspect.iscoroutinefunction(cb) for cb in
                [w.fn for w in button.param.watchers.get("clicks", {}).get("value", [])])
+    # before a run the empty figure's speed axis spans the chosen speeds (not 0…1)
+    assert hv.Store.lookup_options("bokeh", sv.element(), "plot").kwargs["xlim"] == (
+        min(sv.speeds), max(sv.speeds))
     asyncio.run(sv.run_async())
     assert sv.result is not None and not sv.stale and sv.progress == 100
+    assert "xlim" not in hv.Store.lookup_options("bokeh", sv.element(), "plot").kwargs  # the data's
     curves = [el for el in sv.element() if isinstance(el, hv.Curve)]
     assert len(curves) == 3 and all(len(c) == 3 for c in curves)
     assert curves[0].vdims[0].pprint_label == "Sound power [dB(A) re 1 pW]"

@@ -80,7 +80,8 @@ class PassbyView(ModelWatcher):
                 f"({r.speed_mps * 3.6:.0f} km/h): T_p = {r.pass_by_time_s:.2f} s. Receiver "
                 f"{rec.distance:g} m from the track centre, {rec.height:g} m above the rail head, "
                 f"{in_sentence(value_name('receiver', 'ground', rec.ground))}, "
-                f"{in_sentence(value_name('receiver', 'directivity', rec.directivity))} directivity. TEL of the wheels "
+                f"directivity: {in_sentence(value_name('receiver', 'directivity', rec.directivity))}. "
+                f"TEL of the wheels "
                 f"{r.component_tel_db['wheel']:.1f}, rails {r.component_tel_db['rail']:.1f}, "
                 f"sleepers {r.component_tel_db['sleeper']:.1f} dB(A).")
 

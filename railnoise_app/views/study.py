@@ -170,10 +170,11 @@ class SpeedStudyView(OnDemand, param.Parameterized):
             return xs, ys, np.zeros(0, np.float32)
         return xs, ys, np.asarray(r.cases[case]["total_dba_ci95"], dtype=np.float32)
 
-    @param.depends("revision")
+    @param.depends("revision", "speeds")
     def element(self) -> hv.Overlay:
         """dB(A) vs speed per case, the mean of the realisations with its 95 % interval as error
-        bars (no bars with one realisation; empty until the first run)."""
+        bars (no bars with one realisation; empty until the first run, its speed axis then
+        spanning the chosen speeds)."""
         marker = {"parametric": "circle", "roughness": "triangle", "roughness+parametric": "square"}
         items = []
         for case in CASES:
@@ -187,7 +188,10 @@ class SpeedStudyView(OnDemand, param.Parameterized):
             else:
                 bars = (np.zeros(0, np.float32),) * 3
             items.append(hv.ErrorBars(bars, SPEED, [DBA, CI95]).opts(color=color))
-        return hv.Overlay(items)
+        overlay = hv.Overlay(items)
+        if self._result is None and self.speeds:
+            overlay = overlay.opts(xlim=(min(self.speeds), max(self.speeds)))
+        return overlay
 
     def to_dict(self) -> dict | None:
         """JSON export of the last study (the ``railnoise noise`` format) or None."""
