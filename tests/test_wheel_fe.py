@@ -66,6 +66,21 @@ def test_section_presets(name, radius, mass):
     assert s.r.min() < hub < rim < radius
 
 
+def test_section_parts_are_remembered_by_geometry(monkeypatch):
+    s = fe.load_section("wheel_920mm")
+    expected = s._find_parts()
+    fe._PARTS.clear()
+    calls = []
+    real = fe.WheelSection._find_parts
+    monkeypatch.setattr(fe.WheelSection, "_find_parts", lambda self: calls.append(1) or real(self))
+    assert s.parts() == expected and len(calls) == 1
+    # another object with the same geometry (a reloaded preset): remembered
+    assert fe.load_section("wheel_920mm").parts() == expected and len(calls) == 1
+    # another geometry: computed
+    other = fe.WheelSection(s.r * 1.1, s.z, name="scaled")
+    assert other.parts() != expected and len(calls) == 2
+
+
 @pytest.mark.parametrize("text,match", [
     ("r_m,z_m\n0.1,0\n0.2,0\n0.2,0.1\n", "no '# source:'"),
     ("# source: x\nr,z\n0.1,0\n0.2,0\n0.2,0.1\n", "header row"),

@@ -238,12 +238,24 @@ class WheelSection:
 
         The web is the contiguous band of radii, through the thinnest cut of the lower 75 % of
         the radial span (not the flange), where the section's axial width is at most 1.5 × that
-        width (a plate: the whole section).
+        width (a plate: the whole section). Remembered by geometry (:meth:`key`): 399 cuts take
+        ~16 ms, and every check of a wheel configuration asks for them.
 
         Returns
         -------
         tuple of float
         """
+        key = self.key()
+        hit = _PARTS.get(key)
+        if hit is None:
+            hit = self._find_parts()
+            if len(_PARTS) >= _PARTS_MAX:
+                _PARTS.clear()
+            _PARTS[key] = hit
+        return hit
+
+    def _find_parts(self) -> tuple[float, float]:
+        """:meth:`parts` computed (not remembered)."""
         rr = np.linspace(self.r.min(), self.r.max(), 401)[1:-1]
         w = np.array([self.width_at(x) for x in rr])
         # the thinnest cut in the lower 75 % of the radial span (not the flange tip)
@@ -259,6 +271,11 @@ class WheelSection:
         hub = self.r.min() if lo == 0 else rr[lo]
         rim = self.r.max() if hi == rr.size - 1 else rr[hi]
         return float(hub), float(rim)
+
+
+#: :meth:`WheelSection.parts` by geometry key (a few sections per process: presets, uploads)
+_PARTS: dict = {}
+_PARTS_MAX = 64
 
 
 def _signed_area(r, z) -> float:
