@@ -330,3 +330,33 @@ def test_roughness_error_names_no_python_class():
         sc.roughness.param.update(wheel_preset="custom")
         sc.roughness.check()
     assert "roughness.wheel_custom_csv" in str(info.value) and "Roughness." not in str(info.value)
+
+
+def _shown_texts(layout) -> list[str]:
+    """The text of every text pane (tags stripped) and every widget/indicator label in ``layout``."""
+    texts = []
+    for p in layout.select(pn.pane.Markdown) + layout.select(pn.pane.HTML):
+        obj = p.object
+        if isinstance(obj, str) and obj.strip():
+            texts.append(re.sub(r"<[^>]*>", " ", obj))
+    for w in layout.select(pn.widgets.Widget) + layout.select(pn.indicators.Number):
+        texts += [t for t in (getattr(w, "label", ""), getattr(w, "name", "")) if isinstance(t, str)]
+    return texts
+
+
+def test_no_shown_text_contains_an_identifier(dash):
+    """Words, not identifiers, in every caption, summary, note and label of every page (with
+    every view computed): no snake_case value (``wheel_920mm``), no quoted bare value (``'fe'``).
+    Error texts (which name ``object.field`` on purpose) are empty on a fresh dashboard."""
+    layout = all_parts(dash)
+    for view in dash.model_views():
+        view.active = True  # computes (a shown page's view)
+    texts = _shown_texts(layout)
+    assert len(texts) > 100
+    assert any("920 mm wheel" in t for t in texts)  # the computed wheel summary is among them
+    snake = re.compile(r"\b[a-z][a-z0-9]*_[a-z0-9_]+\b")
+    quoted = re.compile(r"'[a-z][a-z0-9_]*'")
+    # code spans (`railnoise_fig3a_….png`, the CSV header `r_m,z_m`) are meant literally
+    texts = [re.sub(r"`[^`]*`", " ", t) for t in texts]
+    bad = [t for t in texts if snake.search(t) or quoted.search(t)]
+    assert bad == []

@@ -83,7 +83,7 @@ class WheelPage(Page):
         reset = pn.widgets.Button(label="Reset FE wheel", color="warning")
         reset.on_click(lambda *_: reset_params(wf))
         return pn.Column("### FE wheel", _choice(wf, "section", "Wheel section"), main, card,
-                         "Custom section CSV: a '# source: …' line, the header r_m,z_m, one vertex "
+                         "Custom section CSV: a `# source: …` line, the header `r_m,z_m`, one vertex "
                          "per row in m (r > 0, z = 0 the web plane, +z the field side), in order "
                          "around the section, not repeating the first; at most 500 vertices.",
                          upload, text_alert(self.param.section_error, "danger"),
