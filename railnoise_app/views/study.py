@@ -62,11 +62,16 @@ class SpeedStudyView(OnDemand, param.Parameterized):
     revision = param.Integer(default=0, precedence=-1)
     error = param.String(default="")
     message = param.String(default="Press 'Run speed study' to compute dB(A) vs speed.")
+    empty_speed_range = param.Range(default=(12.0, 60.0), precedence=-1,
+                                    doc="Speed axis of Fig. 8 before the first run: the chosen "
+                                        "speeds' range [m/s] (follows them only then, so moving "
+                                        "the speeds never re-renders a finished study)")
 
     def __init__(self, **params):
         super().__init__(**scenario_models(params, ("track", "wheel", "roughness", "simulation",
                                                     "radiation", "wheel_fe")))
         self._result = None
+        self._speeds_changed()  # the empty Fig. 8's speed axis for speeds given here
         self._lock = threading.Lock()
         #: (object, watcher) pairs on the (per-session) model objects; ``Dashboard.dispose``
         #: removes them
@@ -85,6 +90,8 @@ class SpeedStudyView(OnDemand, param.Parameterized):
     @param.depends("speeds", "realisations", watch=True)
     def _speeds_changed(self):
         self._mark_stale()
+        if self._result is None and self.speeds:
+            self.empty_speed_range = (min(self.speeds), max(self.speeds))
 
     def seeds(self) -> list:
         """The roughness seeds of the study: ``roughness.seed`` and the next ``realisations − 1``."""
@@ -170,7 +177,7 @@ class SpeedStudyView(OnDemand, param.Parameterized):
             return xs, ys, np.zeros(0, np.float32)
         return xs, ys, np.asarray(r.cases[case]["total_dba_ci95"], dtype=np.float32)
 
-    @param.depends("revision", "speeds")
+    @param.depends("revision", "empty_speed_range")
     def element(self) -> hv.Overlay:
         """dB(A) vs speed per case, the mean of the realisations with its 95 % interval as error
         bars (no bars with one realisation; empty until the first run, its speed axis then
@@ -189,9 +196,7 @@ class SpeedStudyView(OnDemand, param.Parameterized):
                 bars = (np.zeros(0, np.float32),) * 3
             items.append(hv.ErrorBars(bars, SPEED, [DBA, CI95]).opts(color=color))
         overlay = hv.Overlay(items)
-        if self._result is None and self.speeds:
-            overlay = overlay.opts(xlim=(min(self.speeds), max(self.speeds)))
-        return overlay
+        return overlay if self._result is not None else overlay.opts(xlim=self.empty_speed_range)
 
     def to_dict(self) -> dict | None:
         """JSON export of the last study (the ``railnoise noise`` format) or None."""
