@@ -79,7 +79,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator, eigsh, splu
 from scipy.spatial import Delaunay
 
-from ..caches import register
+from ..caches import BoundedCache, register
 from ..datafiles import data_files, data_root
 from .textinput import checked_text
 
@@ -249,9 +249,7 @@ class WheelSection:
         hit = _PARTS.get(key)
         if hit is None:
             hit = self._find_parts()
-            if len(_PARTS) >= _PARTS_MAX:
-                _PARTS.clear()
-            _PARTS[key] = hit
+            _PARTS.put(key, hit)
         return hit
 
     def _find_parts(self) -> tuple[float, float]:
@@ -274,8 +272,7 @@ class WheelSection:
 
 
 #: :meth:`WheelSection.parts` by geometry key (a few sections per process: presets, uploads)
-_PARTS: dict = {}
-_PARTS_MAX = 64
+_PARTS = BoundedCache("physics.wheel_fe.section_parts", max_entries=64)
 
 
 def _signed_area(r, z) -> float:
