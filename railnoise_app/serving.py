@@ -147,10 +147,7 @@ def skip_document_validation() -> None:
     served dashboard's document (``tests/test_serving.py``), so nothing is lost by skipping
     them while serving. ``BOKEH_VALIDATE_DOC=true`` in the environment keeps them.
     """
-    if os.environ.get("BOKEH_VALIDATE_DOC") is not None:
-        return  # an explicit choice of the person starting the server
-    from bokeh.settings import settings
-    settings.perform_document_validation.set_value(False)
+    _turn_off("perform_document_validation", "BOKEH_VALIDATE_DOC")
 
 
 def skip_error_diagnostics() -> None:
@@ -165,10 +162,15 @@ def skip_error_diagnostics() -> None:
     with Bokeh's own check (``tests/test_serving.py``), so nothing is lost by skipping it while
     serving. ``BOKEH_PERFORM_ERROR_DIAGNOSTICS=true`` in the environment keeps it.
     """
-    if os.environ.get("BOKEH_PERFORM_ERROR_DIAGNOSTICS") is not None:
+    _turn_off("perform_error_diagnostics", "BOKEH_PERFORM_ERROR_DIAGNOSTICS")
+
+
+def _turn_off(setting: str, env: str) -> None:
+    """Set the Bokeh setting ``setting`` to False, unless its variable ``env`` is set."""
+    if os.environ.get(env) is not None:
         return  # an explicit choice of the person starting the server
     from bokeh.settings import settings
-    settings.perform_error_diagnostics.set_value(False)
+    getattr(settings, setting).set_value(False)
 
 
 @contextlib.contextmanager

@@ -154,30 +154,30 @@ def test_frozen_models_indexes_the_document_once_and_completely(monkeypatch):
         pass
 
 
-def test_skip_document_validation_respects_an_explicit_setting(monkeypatch):
+@pytest.mark.parametrize("skip, setting, env", [
+    (serving.skip_document_validation, "perform_document_validation", "BOKEH_VALIDATE_DOC"),
+    (serving.skip_error_diagnostics, "perform_error_diagnostics", "BOKEH_PERFORM_ERROR_DIAGNOSTICS"),
+])
+def test_skipped_bokeh_checks_respect_an_explicit_setting(monkeypatch, skip, setting, env):
     from bokeh.settings import settings
     try:
-        monkeypatch.setenv("BOKEH_VALIDATE_DOC", "true")
-        serving.skip_document_validation()
-        assert settings.perform_document_validation() is True
-        monkeypatch.delenv("BOKEH_VALIDATE_DOC")
-        serving.skip_document_validation()
-        assert settings.perform_document_validation() is False
+        monkeypatch.setenv(env, "true")
+        skip()
+        assert getattr(settings, setting)() is True
+        monkeypatch.delenv(env)
+        skip()
+        assert getattr(settings, setting)() is False
     finally:
-        settings.perform_document_validation.unset_value()
+        getattr(settings, setting).unset_value()
 
 
-def test_skip_error_diagnostics_respects_an_explicit_setting(monkeypatch):
+def test_unknown_attribute_is_an_error_without_error_diagnostics(monkeypatch):
+    from bokeh.models import Div
     from bokeh.settings import settings
+    monkeypatch.delenv("BOKEH_PERFORM_ERROR_DIAGNOSTICS", raising=False)
     try:
-        monkeypatch.setenv("BOKEH_PERFORM_ERROR_DIAGNOSTICS", "true")
         serving.skip_error_diagnostics()
-        assert settings.perform_error_diagnostics() is True
-        monkeypatch.delenv("BOKEH_PERFORM_ERROR_DIAGNOSTICS")
-        serving.skip_error_diagnostics()
-        assert settings.perform_error_diagnostics() is False
         with pytest.raises(AttributeError, match="unexpected attribute 'widht'"):
-            from bokeh.models import Div
             Div().widht = 3  # still an error, without Bokeh's close-match list
     finally:
         settings.perform_error_diagnostics.unset_value()
