@@ -26,8 +26,11 @@ def server_and_browser(chromium):
     from railnoise_app.dashboard import LIVE_DASHBOARDS
     # dashboards alive before this server (e.g. the ui tests' when run in the same pytest
     # call) are not this module's to count
-    global _BEFORE
-    _BEFORE = weakref.WeakSet(LIVE_DASHBOARDS)
+    before = weakref.WeakSet(LIVE_DASHBOARDS)
+
+    def served_dashboards() -> list:
+        """The live dashboards of this server's sessions."""
+        return [d for d in LIVE_DASHBOARDS if d not in before]
     port = free_port()
     server = pn.serve({"app": create_app}, port=port, address="127.0.0.1", threaded=True, show=False,
                       start=True, liveness=True, websocket_origin=[f"127.0.0.1:{port}"],
@@ -40,19 +43,10 @@ def server_and_browser(chromium):
         except OSError:
             return False
     wait_until(ready, timeout=20, msg="server start")
-    yield f"http://127.0.0.1:{port}/app", chromium
+    yield f"http://127.0.0.1:{port}/app", chromium, served_dashboards
     server.stop()
     server.join(timeout=10)
     pn.state.reset()
-
-
-_BEFORE: weakref.WeakSet = weakref.WeakSet()
-
-
-def _served_dashboards() -> list:
-    """The live dashboards of this module's server's sessions."""
-    from railnoise_app.dashboard import LIVE_DASHBOARDS
-    return [d for d in LIVE_DASHBOARDS if d not in _BEFORE]
 
 
 def _open(browser, url):
@@ -71,12 +65,12 @@ def _slider(page, label):
 
 
 def test_sessions_do_not_share_state(server_and_browser):
-    url, browser = server_and_browser
+    url, browser, served_dashboards = server_and_browser
     a_ctx, a = _open(browser, url)
     b_ctx, b = _open(browser, url)
     dash = []
     try:
-        dash[:] = _served_dashboards()
+        dash[:] = served_dashboards()
         assert len(dash) >= 2
         before = {id(d): d.track.support.pad_stiffness for d in dash}
         h = _slider(a, "Pad stiffness")
@@ -101,11 +95,11 @@ def test_sessions_do_not_share_state(server_and_browser):
 
 
 def test_closed_sessions_are_released(server_and_browser):
-    url, browser = server_and_browser
+    url, browser, served_dashboards = server_and_browser
 
     def settle():
         gc.collect()
-        return len(_served_dashboards())
+        return len(served_dashboards())
 
     wait_until(lambda: settle() == 0, timeout=30, interval=0.3, msg="earlier sessions released")
     counts = []
