@@ -1,10 +1,14 @@
-"""Benchmark: the full chain at one speed and the 5-speed × 3-case study.
+"""Benchmark: the full chain at one speed, the 5-speed × 3-case study, and what the noise stage
+costs by wheel model (the noise transfer after a cold simulation, interleaved) and the wheel
+configuration check (its section radii remembered or recomputed).
 
 Full chain = exact receptances + equivalent-track fit + time-domain force + R_eq + radiation,
 with every cache cleared before each repeat (a track change). Run:
     .venv/bin/python benchmarks/bench_noise.py
 """
+import statistics
 import sys
+import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -43,8 +47,41 @@ def main():
                            ("speed study 5 speeds × 3 cases, cold, 1 thread", lambda: study_cold(1), 5)]:
         med, mn = timeit(fn, repeat=rep, warmup=1)
         rows.append([label, f"{med * 1e3:.0f}", f"{mn * 1e3:.0f}"])
+    rows += _noise_by_wheel_model(t, w, r, sim) + _wheel_check()
     print(f"Machine: {machine()}")
     table(rows, ["case", "median [ms]", "min [ms]"])
+
+
+def _noise_by_wheel_model(t, w, r, sim, repeat=9):
+    """The noise stage alone (``noise`` after a cold ``simulate``), the wheel models interleaved."""
+    times = {m: [] for m in ("fe", "modal", "mass")}
+    for _ in range(repeat + 1):  # the first round is the warm-up
+        for m in times:
+            rad = Radiation(wheel_model=m)
+            clear_caches()
+            res = simulate(t, w, r, sim)
+            t0 = time.perf_counter()
+            noise(res, t, w, rad)
+            times[m].append(time.perf_counter() - t0)
+    return [[f"noise stage after a cold simulation, radiation.wheel_model={m}",
+              f"{statistics.median(v[1:]) * 1e3:.0f}", f"{min(v[1:]) * 1e3:.0f}"]
+            for m, v in times.items()]
+
+
+def _wheel_check():
+    """``WheelFE().check()`` with the section's web/rim radii remembered and recomputed."""
+    from railnoise_app.models.wheel_fe import WheelFE
+    from railnoise_app.physics import wheel_fe
+    wf = WheelFE()
+    remembered = timeit(wf.check, repeat=15)
+
+    def recomputed():
+        wheel_fe._PARTS.clear()
+        wf.check()
+    fresh = timeit(recomputed, repeat=15)
+    return [[f"wheel configuration check, section radii {label}", f"{med * 1e3:.1f}",
+             f"{mn * 1e3:.1f}"] for label, (med, mn) in (("remembered", remembered),
+                                                           ("recomputed", fresh))]
 
 
 if __name__ == "__main__":
