@@ -11,7 +11,9 @@ log), drives Debian's Chromium with Playwright and measures, per slider step:
   visible plots has changed in the Bokeh document *and* two animation frames have passed
   (the plots are repainted).
 
-Each step moves the slider to a new value (no cache hits). Also reports the first page load:
+Each step moves the slider to a new value (no cache hits): a run that would reach the end of
+the slider's range (the speed, moved on two pages) starts from its beginning (``Home``) instead;
+the table lists the values each run used. Also reports the first page load:
 server ready → the receptance map rendered. Everything is time-boxed; the server is stopped at
 the end (also on errors).
 
@@ -67,6 +69,11 @@ INSTRUMENT = """() => {
   return true;
 }"""
 
+# JS: the column names of each data source changed since the last reset (names a lost update)
+SOURCE_NAMES = """() => [...window.__rn.ids].map((id) => {
+  const d = Bokeh.documents[0].get_model_by_id(id).data;
+  return (d instanceof Map ? [...d.keys()] : Object.keys(d)).join(",");
+})"""
 
 def free_port() -> int:
     with socket.socket() as s:
@@ -150,6 +157,11 @@ def slider_handle(page, label: str):
         .locator("[role=slider]").first
 
 
+def aria(handle) -> tuple[float, float]:
+    """The slider's value and the end of its range (the handle's ARIA attributes)."""
+    return tuple(float(handle.get_attribute(a)) for a in ("aria-valuenow", "aria-valuemax"))
+
+
 def wait_js(page, expr: str, timeout: float):
     page.wait_for_function(expr, timeout=timeout * 1000, polling=10)
 
@@ -182,6 +194,7 @@ def run_steps(page, server, label: str, view: str, steps: int, deadline: float,
     handle = slider_handle(page, label)
     handle.focus()
     expected = None
+    first = lowest = aria(handle)[0]
     server_ms, compute_ms, browser_ms, data_ms, n_before, n_after = [], [], [], [], [], []
     for i in range(steps + 1):  # step 0 = warm-up: finds the data sources that change
         if time.perf_counter() > deadline:
@@ -194,12 +207,31 @@ def run_steps(page, server, label: str, view: str, steps: int, deadline: float,
             wait_js(page, "() => window.__rn.ids.size > 0", 20)
             # quiet for 1 s: all sources of this view have arrived
             wait_js(page, "() => window.__rn.painted !== null && performance.now() - window.__rn.last > 1000", 20)
+            now, top = aria(handle)
+            step = now - first
+            if now + steps * step <= top + 1e-9 * abs(top):
+                expected = page.evaluate("() => window.__rn.ids.size")
+                expected_names = page.evaluate(SOURCE_NAMES)
+                lowest = now + step
+                continue
+            # not enough room to the right: pressing on at the end of the range would change
+            # nothing (lost steps). Start from its beginning instead (values not visited before
+            # when the previous run on this slider went right from its default); that press is
+            # the warm-up
+            page.evaluate("() => window.__rn.reset()")
+            handle.press("Home")
+            wait_js(page, "() => window.__rn.ids.size > 0", 20)
+            wait_js(page, "() => window.__rn.painted !== null && performance.now() - window.__rn.last > 1000", 20)
             expected = page.evaluate("() => window.__rn.ids.size")
+            expected_names = page.evaluate(SOURCE_NAMES)
+            lowest = aria(handle)[0] + step
             continue
         try:
             wait_js(page, f"() => window.__rn.ids.size >= {expected} && window.__rn.painted !== null", 10)
         except Exception:  # noqa: BLE001 - a lost step is reported, not fatal
-            print(f"step {i} of {label!r}: not all plots updated within 10 s", file=sys.stderr)
+            missing = sorted(set(expected_names) - set(page.evaluate(SOURCE_NAMES)))
+            print(f"step {i} of {label!r}: not all plots updated within 10 s "
+                  f"(not updated: data sources with columns {missing})", file=sys.stderr)
             continue
         t_painted = time.perf_counter()
         rn = page.evaluate("() => ({t_key: window.__rn.t_key, painted: window.__rn.painted, "
@@ -219,7 +251,8 @@ def run_steps(page, server, label: str, view: str, steps: int, deadline: float,
         if messages is not None:
             n_before.append(messages.between(t0, t_painted))
             n_after.append(messages.between(t_painted, t_painted + 0.4))
-    return {"expected_sources": expected, "server": server_ms, "compute": compute_ms,
+    values = (lowest, aria(handle)[0])  # the values of the measured steps
+    return {"expected_sources": expected, "values": values, "server": server_ms, "compute": compute_ms,
             "browser": browser_ms, "data": data_ms, "messages_to_paint": n_before,
             "messages_after": n_after}
 
@@ -292,14 +325,15 @@ def main(argv=None) -> int:
           f"{args.steps} slider steps per case, each to a new value.\n")
     rows = []
     for name, r in results.items():
-        rows.append([name, len(r["browser"]), r["expected_sources"],
+        lo, hi = sorted(r["values"])
+        rows.append([name, len(r["browser"]), f"{lo:.3g} … {hi:.3g}", r["expected_sources"],
                      f"{pct(r['compute'], 50)} / {pct(r['compute'], 95)}",
                      f"{pct(r['server'], 50)} / {pct(r['server'], 95)}",
                      f"{pct(r['data'], 50)} / {pct(r['data'], 95)}",
                      f"{pct(r['browser'], 50)} / {pct(r['browser'], 95)}",
                      f"{pct(r['messages_to_paint'], 50)} / {max(r['messages_to_paint'], default='-')}",
                      f"{pct(r['messages_after'], 50)} / {max(r['messages_after'], default='-')}"])
-    table(rows, ["slider → views", "n", "sources", "compute p50 / p95 [ms]",
+    table(rows, ["slider → views", "n", "slider values", "sources", "compute p50 / p95 [ms]",
                  "server refresh p50 / p95 [ms]", "key → last plot data p50 / p95 [ms]",
                  "key → plots repainted p50 / p95 [ms]",
                  "patches to repaint p50 / max", "patches after p50 / max"])
