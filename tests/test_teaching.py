@@ -18,6 +18,7 @@ from railnoise_app.views import figpresets
 from railnoise_app.views.figpresets import FIGURE_PRESETS, preset_config
 from railnoise_app.views.figures import FIGURES, SEED_FIGURES, caption, caption_html, figures_of_tab
 from railnoise_app.views.guide import GUIDE_TITLE, HOW_TO_READ, TRY_THIS
+from railnoise_app.views.listen import ListenView
 from railnoise_app.views.labels import OPTION_NAMES, in_sentence, looks_like_identifier
 
 from .upload_util import all_parts
@@ -100,14 +101,90 @@ def test_caption_panes_in_the_dashboard_follow_the_state(dash):
         assert any(f'data-figure="{fig_id}"' in t for t in texts), fig_id
     force = [p for p in layout.select(pn.pane.HTML) if 'data-figure="force"' in str(p.object)]
     assert len(force) == 1
+    shown = force[0].object
+    # a hidden page's figure keeps its data until shown, and its caption keeps naming them
     dash.simulation.param.update(excitation="parametric", speed=48.0)
+    assert force[0].object == shown and "36 m/s" in shown
+    dash._views_tabs.active = VIEW_TABS.index("Interaction")
     assert "<strong>Fig. 3(a)</strong> — contact force, parametric excitation, 48 m/s" in force[0].object
+    dash.simulation.speed = 50.0  # the shown page: with its figure's new data
+    assert "50 m/s" in force[0].object
     fig2 = [p for p in layout.select(pn.pane.HTML) if 'data-figure="fig2"' in str(p.object)][0]
+    dash._views_tabs.active = VIEW_TABS.index("Receptance")
     dash.receptance_view.frequency = 350.0
     assert "<strong>Fig. 2(a)</strong>" in fig2.object and "350 Hz" in fig2.object
     study = [p for p in layout.select(pn.pane.HTML) if 'data-figure="study"' in str(p.object)][0]
     dash.study_page.param.update(speed_range=(20.0, 40.0), n_speeds=3)
     assert "20–40 m/s, 3 speeds" in study.object
+
+
+def test_a_live_figures_caption_changes_with_its_data_and_its_view_follows_every_dependency():
+    # captions of live figures are renewed after their figure's update (views/figures.py
+    # caption_pane(live=...)), so the figure's view must recompute on every parameter the
+    # caption names, else the caption would go stale
+    d = Dashboard()
+    try:
+        for page in d.pages:
+            page.__panel__()
+        lives = {}
+        views = {v for page in d.pages for v in page.views} | {d.listen_page.listen_view}
+        for view in views:
+            for live in view._live_figures:
+                for listener in live._listeners:
+                    lives[listener] = (view, live)
+        captions = [p for p in all_parts(d).select(pn.pane.HTML) if "rn-figcaption" in str(p.object)]
+        checked = 0
+        for fig_id, fig in FIGURES.items():
+            owners = [(v, live) for v, live in lives.values()
+                      if any(f'data-figure="{fig_id}"' in str(c.object) for c in captions
+                             if c in _listener_panes(live))]
+            if not owners:
+                assert fig_id == "study", fig_id  # a HoloViews plot: its caption follows the state
+                continue
+            for view, live in owners:
+                if isinstance(view, ListenView):
+                    # rendered on demand (a button): the caption names the shown render's state
+                    pane = _listener_panes(live)[0]
+                    before = pane.object
+                    d.simulation.speed += 4.0
+                    assert pane.object == before, fig_id
+                    d.simulation.speed -= 4.0
+                    checked += 1
+                    continue
+                watched = _watched(view)
+                followed = set(live._watcher.parameter_names)
+                for dep in fig.depends:
+                    obj, name = dep.split(".")
+                    if obj == "view":
+                        assert name in followed, (fig_id, dep)
+                    else:
+                        assert (id(getattr(d.scenario, obj)), name) in watched, (fig_id, dep)
+                    checked += 1
+        assert checked >= 20
+    finally:
+        d.dispose()
+
+
+def _watched(view, seen=None) -> set:
+    """``(id(object), parameter)`` a view recomputes on, also through views it follows."""
+    seen = set() if seen is None else seen
+    out = set()
+    for obj, watcher in getattr(view, "_watchers", ()):
+        out |= {(id(obj), n) for n in watcher.parameter_names}
+        if hasattr(obj, "_watchers") and id(obj) not in seen:
+            seen.add(id(obj))
+            out |= _watched(obj, seen)
+    return out
+
+
+def _listener_panes(live) -> list:
+    """The caption panes renewed by ``live`` (the panes its listeners write to)."""
+    panes = []
+    for fn in live._listeners:
+        for cell in fn.__closure__ or ():
+            if isinstance(cell.cell_contents, pn.pane.HTML):
+                panes.append(cell.cell_contents)
+    return panes
 
 
 def test_every_seed_figure_is_named_and_numbers_are_unique():

@@ -243,7 +243,7 @@ def _refs(fig: Figure, scenario, view) -> list:
     return refs
 
 
-def caption_pane(fig_id: str, scenario, view=None) -> pn.pane.HTML:
+def caption_pane(fig_id: str, scenario, view=None, live=None) -> pn.pane.HTML:
     """An HTML caption of a figure that follows the parameters it depends on.
 
     Parameters
@@ -254,6 +254,13 @@ def caption_pane(fig_id: str, scenario, view=None) -> pn.pane.HTML:
         The session's model objects.
     view : param.Parameterized, optional
         The view whose own parameters the caption follows (see :func:`caption`).
+    live : LiveFigure, optional
+        The live figure the caption names. Then the caption changes with the figure's data (after
+        each of its updates, in the same document message) rather than at once with the
+        parameters: it always describes what the figure shows (also while a new result is being
+        computed, or when a computation failed and the figure kept its data), and a slider step
+        sends one message instead of one more per caption. The figure's view follows every
+        parameter a caption depends on (``tests/test_figures.py`` checks this).
 
     Returns
     -------
@@ -264,5 +271,14 @@ def caption_pane(fig_id: str, scenario, view=None) -> pn.pane.HTML:
 
     def render(*_):
         return caption_html(fig_id, scenario, view)
-    return pn.pane.HTML(pn.bind(render, *_refs(fig, scenario, view)), sizing_mode="stretch_width",
-                        margin=(4, 10, 0, 10), css_classes=["rn-figcaption-pane"])
+    kw = dict(sizing_mode="stretch_width", margin=(4, 10, 0, 10), css_classes=["rn-figcaption-pane"])
+    if live is None:
+        return pn.pane.HTML(pn.bind(render, *_refs(fig, scenario, view)), **kw)
+    pane = pn.pane.HTML(render(), **kw)
+
+    def renew():
+        text = render()
+        if pane.object != text:
+            pane.object = text
+    live.on_update(renew)
+    return pane

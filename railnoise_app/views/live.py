@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import textwrap
+import threading
 from collections.abc import Callable, Iterable
 
 import numpy as np
@@ -336,6 +337,26 @@ def document_batch():
     return pn.io.hold()
 
 
+#: The figure-update listeners (:meth:`LiveFigure.on_update`) waiting for the end of the
+#: outermost :func:`publish` on this thread (None outside one).
+_AFTER = threading.local()
+
+
+def _run_then_listeners(fn) -> None:
+    """Run ``fn``; then the figure-update listeners it queued (a nested call leaves them to
+    the outermost one): every plot's data first, then the captions and numbers around them."""
+    if getattr(_AFTER, "queue", None) is not None:
+        fn()
+        return
+    _AFTER.queue = queue = []
+    try:
+        fn()
+        while queue:
+            queue.pop(0)()
+    finally:
+        _AFTER.queue = None
+
+
 def publish(fn) -> bool:
     """Run ``fn`` (which changes plot data) so its document events leave as ONE message.
 
@@ -353,7 +374,7 @@ def publish(fn) -> bool:
         return False  # the session ended while this computed: nobody to show it to
     if session is None or unblocked is None or unblocked(doc) or not pn.state.loaded:
         with document_batch():
-            fn()
+            _run_then_listeners(fn)
         return False
     from panel.io.state import set_curdoc
 
@@ -361,7 +382,7 @@ def publish(fn) -> bool:
         if getattr(doc.session_context, "destroyed", True):
             return
         with set_curdoc(doc), pn.io.unlocked():
-            fn()
+            _run_then_listeners(fn)
     try:
         doc.add_next_tick_callback(on_loop)
     except (RuntimeError, AttributeError):  # document torn down meanwhile
@@ -390,6 +411,10 @@ class LiveFigure:
     then through :func:`publish` (inside the view's own :func:`publish` of a refresh), so all
     figures of a view go out in one message. A failing
     update leaves the previous data in place (the view reports its own errors).
+    Callables given to :meth:`on_update` (the figure's caption) run after each successful
+    update, in the same message: inside a :func:`publish`, at its end, after every figure's
+    data (BokehJS applies a message's events in order: the plots get their data before the
+    text around them is laid out again).
     """
 
     def __init__(self, view, figure, update: Callable[[], None], depends: Iterable[str] = ("revision",)):
@@ -397,6 +422,7 @@ class LiveFigure:
         finish_figure(figure)
         self._update = update
         self.n_updates = 0
+        self._listeners: list[Callable[[], None]] = []
         self._watcher = view.param.watch(self._on_change, list(depends))
         self._view = view
         registry = getattr(view, "_live_figures", None)
@@ -414,6 +440,16 @@ class LiveFigure:
         except ValueError:
             return
         self.n_updates += 1
+        queue = getattr(_AFTER, "queue", None)
+        for listener in self._listeners:
+            if queue is None:
+                listener()
+            elif listener not in queue:  # at the end of the publish (after all plots' data)
+                queue.append(listener)
+
+    def on_update(self, fn: Callable[[], None]) -> None:
+        """Call ``fn()`` after every successful :meth:`update` (e.g. to renew the caption)."""
+        self._listeners.append(fn)
 
     def _on_change(self, *_events) -> None:
         publish(self.update)  # one held message; from a worker thread, on the event loop
@@ -421,3 +457,4 @@ class LiveFigure:
     def unwatch(self) -> None:
         """Stop following the view (the figure keeps its last data)."""
         self._view.param.unwatch(self._watcher)
+        self._listeners = []

@@ -89,3 +89,32 @@ def test_concurrent_sessions_each_receive_their_own_results(served_url):
     finally:
         for s in sessions:
             s.close()
+
+
+def test_a_speed_step_sends_its_data_captions_and_numbers_in_one_message(served_url):
+    # the Noise page: six plot sources, two figure captions, five dB(A) numbers per step.
+    # Captions follow their figure's data (views/figures.py caption_pane): they used to leave
+    # as one message each, ahead of the data, with the numbers laid out before the plots
+    s = WsSession(served_url)
+    try:
+        tabs = s.find(lambda m: type(m).__name__ == "Tabs" and len(m.tabs) == 7)
+        s.reset_changes()
+        s.set_property(tabs, "active", 2)  # the Noise page (built and computed on show)
+        s.wait_quiet()
+        speed = s.slider("Speed")
+        s.reset_changes()
+        s.set_slider(speed, speed.value + 1.0)
+        s.wait_quiet()
+        messages = s.message_events()
+        with_data = [m for m in messages if ("ColumnDataChanged", "data") in m]
+        assert len(with_data) == 1, messages
+        data = with_data[0]
+        assert sum(k == "ColumnDataChanged" for k, _ in data) == 6, data
+        texts = [i for i, e in enumerate(data) if e == ("ModelChanged", "text")]
+        assert len(texts) >= 2 + 5, data  # the captions and the numbers changed with the data
+        last_data = max(i for i, (k, _) in enumerate(data) if k == "ColumnDataChanged")
+        assert last_data < min(texts), data  # the plots' data first
+        # nothing else carries text: no caption or number went out in a message of its own
+        assert not [m for m in messages if m is not data and ("ModelChanged", "text") in m], messages
+    finally:
+        s.close()

@@ -87,6 +87,7 @@ class WsSession:
         self._lock = threading.Condition()
         self._changes: list[tuple[float, str]] = []  # (perf_counter, source id)
         self._messages: list[int] = []  # per received PATCH-DOC: its number of data-source changes
+        self._events: list[list[tuple]] = []  # per received PATCH-DOC: (kind, attr) of its events
         self._thread = threading.Thread(target=self._run, daemon=True, name="ws-session")
         self._thread.start()
         if not self._opened.wait(timeout):
@@ -111,6 +112,7 @@ class WsSession:
                 events = message.content.get("events", [])
                 with self._lock:
                     self._messages.append(sum(e.get("kind") == "ColumnDataChanged" for e in events))
+                    self._events.append([(e.get("kind"), e.get("attr")) for e in events])
                 handle_patch(message)
             s._handle_patch = counted
             self.document = doc = s.document
@@ -178,11 +180,42 @@ class WsSession:
         with self._lock:
             self._changes.clear()
             self._messages.clear()
+            self._events.clear()
 
     def data_messages(self) -> list[int]:
         """Data-source changes per received message since :meth:`reset_changes` (0s omitted)."""
         with self._lock:
             return [n for n in self._messages if n]
+
+    def message_events(self) -> list[list[tuple]]:
+        """``(kind, attr)`` of the events of every message since :meth:`reset_changes`."""
+        with self._lock:
+            return [list(m) for m in self._events]
+
+    def wait_quiet(self, quiet: float = 1.5, timeout: float = 60.0) -> None:
+        """Wait until no document message arrived for ``quiet`` s (at most ``timeout`` s)."""
+        deadline = time.perf_counter() + timeout
+        while time.perf_counter() < deadline:
+            with self._lock:
+                n = len(self._events)
+            time.sleep(quiet)
+            with self._lock:
+                if len(self._events) == n:
+                    return
+        raise TimeoutError(f"messages still arriving after {timeout:g} s")
+
+    def set_property(self, model, name: str, value) -> None:
+        """Set a property of a model of the session's document (sent like a browser change)."""
+        self._call(lambda: setattr(model, name, value))
+
+    def find(self, predicate):
+        """The first model of the session's document for which ``predicate(model)`` holds."""
+        def find():
+            for m in self.document.models:
+                if predicate(m):
+                    return m
+            raise LookupError("no such model")
+        return self._call(find)
 
     def changes(self) -> list[tuple[float, str]]:
         """``(time, source id)`` of every data-source change since :meth:`reset_changes`."""

@@ -33,7 +33,7 @@ def _bokeh(live, min_height: int) -> pn.pane.Bokeh:
 
 def _figure(fig_id: str, scenario, live, min_height: int, view=None) -> pn.Column:
     """A live figure under its caption (views/figures.py: named in text, follows the state)."""
-    return pn.Column(caption_pane(fig_id, scenario, view), _bokeh(live, min_height),
+    return pn.Column(caption_pane(fig_id, scenario, view, live), _bokeh(live, min_height),
                      sizing_mode="stretch_width", margin=0)
 
 

@@ -45,19 +45,25 @@ class NoisePage(Page):
 
     def _build(self):
         nv = self.noise_view
-        numbers = pn.bind(self.numbers, nv.param.revision)
+        p = nv.figures()
         size = dict(font_size="30pt", title_size="11pt")
+        shown, indicators = self.numbers(), {}
 
         def number(key, title, fmt="{value:.1f} dB(A)"):
-            return pn.indicators.Number(
-                label=title, value=pn.bind(lambda d, k=key: d[k], numbers), format=fmt,
+            indicators[key] = pn.indicators.Number(
+                label=title, value=shown[key], format=fmt,
                 css_classes=[f"rn-{key.replace('_', '-')}"], **size)
+            return indicators[key]
+
+        def renew():  # with the band powers' new data, in their message, after all plot data
+            for key, value in self.numbers().items():
+                indicators[key].value = value
+        p["power"].on_update(renew)
         row = pn.FlexBox(number("total_dba", "Total sound power, re 1 pW"),
                          number("wheel_dba", "Wheel"), number("rail_dba", "Rail"),
                          number("sleeper_dba", "Sleepers"),
                          number("difference_dba", "Moving wheel − moving irregularity",
                                 "{value:+.1f} dB(A)"))
-        p = nv.figures()
         sc = self.scenario
         return pn.Column(how_to_read(self.title), text_alert(nv.param.error, "danger"),
                          warnings_alert(nv, lambda r: tuple(r.warnings)), row,
