@@ -221,3 +221,58 @@ def test_sound_power_bad_input(transfers):
     short = bd.BandLevels(bands=bd.third_octave_bands(100, 1000), level_db=np.zeros(11), reference=1e-6)
     with pytest.raises(ValueError, match="lack"):
         noise.sound_power(short, tr)
+
+
+def _quadrature_case(poles="coupled"):
+    """Third-octave bands 50 Hz–10 kHz and Lorentzian poles (Hz): ``"coupled"`` — the coupled
+    poles of the modal wheel on the seed track (17 wheel modes, γ 0.4–31 Hz, listed in every
+    band) plus a very sharp one (γ = 1e-3 Hz at 1234.5 Hz) and one at 2.5 kHz (γ = 2 Hz);
+    ``"two"`` — only the last two, so that most bands have no pole."""
+    lo, hi = np.asarray(BANDS.lower_hz), np.asarray(BANDS.upper_hz)
+    extra_f, extra_g = np.array([1234.5, 2500.0]), np.array([1e-3, 2.0])
+    if poles == "two":
+        return lo, hi, extra_f, extra_g
+    wheel = wm.ModalWheel(600.0, wm.load_wheel_modes())
+    fc, gc = noise._coupled_poles(BEAM, SUPPORT, wheel, AC, 0.0, lo[0] / 2.0, hi[-1] * 2.0)
+    return lo, hi, np.r_[fc / (2 * np.pi), extra_f], np.r_[gc / (2 * np.pi), extra_g]
+
+
+@pytest.mark.parametrize("poles", ["coupled", "two"])
+@pytest.mark.parametrize("n_base, n_peak", [(12, 12), (12, 0), (3, 40)])
+def test_batched_band_quadratures_equal_the_per_band_ones(n_base, n_peak, poles):
+    """``band_quadratures`` (all bands in one vectorised bisection) gives the nodes and weights
+    of ``band_quadrature`` band by band: same node count, nodes to 1e-12 and weights to 1e-10
+    relative (both bisect to 2^-44 of the band; measured 1.5e-14 and 5e-13) — in bands without
+    poles, with one sharp pole, with many, and without peak nodes (``n_peak = 0``)."""
+    lo, hi, fc, gc = _quadrature_case(poles)
+    batched = noise.band_quadratures(lo, hi, fc, gc, n_base, n_peak)
+    assert len(batched) == lo.size
+    pole_free = 0
+    for b in range(lo.size):
+        f1, w1 = noise.band_quadrature(lo[b], hi[b], fc, gc, n_base, n_peak)
+        f2, w2 = batched[b]
+        assert f1.shape == f2.shape, f"band {b}"
+        np.testing.assert_allclose(f2, f1, rtol=1e-12, err_msg=f"band {b}")
+        np.testing.assert_allclose(w2, w1, rtol=1e-10, err_msg=f"band {b}")
+        mid, half = 0.5 * (lo[b] + hi[b]), 0.5 * (hi[b] - lo[b])
+        pole_free += not np.any(np.abs(fc - mid) < half + 200 * gc)  # listing rule of both
+    if poles == "two":
+        assert 0 < pole_free < lo.size - 2  # both kinds of band are covered
+    else:
+        assert pole_free == 0
+
+
+def test_batched_band_quadratures_integrate_a_constant_plus_lorentzians():
+    """∫ (1 + Σ_c L_c) df over each band, L_c the unit-area Lorentzian of each listed pole, has
+    the closed form W + Σ_c [arctan((f − f_c)/γ_c)]/π. The default rule (12 + 12 nodes) agrees
+    within 0.1 dB (2.3 %) in every band — the noise chain's own tolerance budget is 0.25 dB per
+    band; measured ≤ 1.2 % (0.05 dB, the band holding the γ = 1e-3 Hz pole), ≤ 1e-4 elsewhere
+    except the densest wheel-mode bands."""
+    lo, hi, fc, gc = _quadrature_case()
+    quad = noise.band_quadratures(lo, hi, fc, gc, 12, 12)
+    for b, (f, w) in enumerate(quad):
+        near = np.abs(fc - 0.5 * (lo[b] + hi[b])) < 0.5 * (hi[b] - lo[b]) + 200 * gc
+        c, g = fc[near], gc[near]
+        integrand = 1.0 + np.sum(g / np.pi / ((f[:, None] - c) ** 2 + g**2), axis=1)
+        exact = (hi[b] - lo[b]) + np.sum(np.arctan((hi[b] - c) / g) - np.arctan((lo[b] - c) / g)) / np.pi
+        assert abs(10 * np.log10(np.sum(w * integrand) / exact)) < 0.1, f"band {b}"

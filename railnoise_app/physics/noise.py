@@ -330,6 +330,72 @@ def band_quadrature(lo, hi, fc, gc, n_base, n_peak):
     return nodes, (g_tot / n) / rho(nodes)
 
 
+def band_quadratures(lo, hi, fc, gc, n_base, n_peak) -> list:
+    """:func:`band_quadrature` of every band ``[lo[b], hi[b]]`` at once (same nodes and weights).
+
+    The bisections of all bands with poles run together (44 vectorised steps in all instead of
+    44 per band; each band's own poles padded to the largest count per band, a padding pole
+    contributing exactly 0), so the per-call overhead of NumPy is paid once.
+
+    Parameters
+    ----------
+    lo, hi : array_like
+        Band edges, Hz (``lo < hi``).
+    fc, gc : array_like
+        Peak centres and half widths of the Lorentzian peaks, Hz.
+    n_base, n_peak : int
+        As :func:`band_quadrature`.
+
+    Returns
+    -------
+    list of (ndarray, ndarray)
+        Nodes [Hz] and weights [Hz] per band.
+    """
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    fc, gc = np.asarray(fc, dtype=float), np.asarray(gc, dtype=float)
+    W = hi - lo
+    near = (gc > 0)[None, :] & (np.abs(fc[None, :] - 0.5 * (lo + hi)[:, None])
+                               < 0.5 * W[:, None] + 200.0 * gc[None, :])
+    out = [None] * lo.size
+    with_poles = np.flatnonzero(near.any(axis=1)) if (n_peak and fc.size) else np.zeros(0, int)
+    for b in np.setdiff1d(np.arange(lo.size), with_poles):
+        out[b] = band_quadrature(lo[b], hi[b], fc[:0], gc[:0], n_base, n_peak)
+    if with_poles.size == 0:
+        return out
+    # per band with poles: its poles, padded to the largest count with a pole so far above
+    # the band that its arctan is -π/2 exactly at every f of the band (adds exactly 0 to G)
+    nearb = near[with_poles]
+    p_max = int(nearb.sum(axis=1).max())
+    order = np.argsort(~nearb, axis=1, kind="stable")[:, :p_max]  # its own poles first
+    mask = np.take_along_axis(nearb, order, axis=1)
+    fcp = np.where(mask, fc[order], 1e30)
+    gcp = np.where(mask, gc[order], 1.0)
+    lob, hib, Wb = lo[with_poles], hi[with_poles], W[with_poles]
+    atan_lo = np.sum(np.arctan((lob[:, None] - fcp) / gcp), axis=1)
+    g_tot = n_base + n_peak / np.pi * (np.sum(np.arctan((hib[:, None] - fcp) / gcp), axis=1) - atan_lo)
+    n = np.maximum(np.round(g_tot).astype(int), n_base)
+    band = np.repeat(np.arange(with_poles.size), n)  # the band of every node
+    start = np.concatenate([[0], np.cumsum(n)[:-1]])
+    k = np.arange(band.size) - start[band]
+    # G(f) − target < 0 ⇔ n_base (f − lo)/W + c Σ arctan((f − f_c)/γ_c) < target + c atan_lo
+    c = n_peak / np.pi
+    fcn, gcn, scale = fcp[band], gcp[band], n_base / Wb[band]
+    rhs = (k + 0.5) * g_tot[band] / n[band] + c * atan_lo[band]
+    a, b = lob[band].copy(), hib[band].copy()
+    for _ in range(44):  # as band_quadrature
+        mid = 0.5 * (a + b)
+        low = scale * (mid - lob[band]) + c * np.sum(np.arctan((mid[:, None] - fcn) / gcn), axis=1) < rhs
+        a = np.where(low, mid, a)
+        b = np.where(low, b, mid)
+    nodes = 0.5 * (a + b)
+    lorentz = np.where(mask[band], gcn / ((nodes[:, None] - fcn) ** 2 + gcn**2), 0.0)
+    weights = (g_tot[band] / n[band]) / (scale + c * np.sum(lorentz, axis=1))
+    for i, bb in enumerate(with_poles):
+        sl = slice(start[i], start[i] + n[i])
+        out[bb] = (nodes[sl], weights[sl])
+    return out
+
+
 def noise_transfer(band_centre_hz, beam, support, wheel: ModalWheel, contact_receptance,
                    radiation: RadiationParameters | None = None, *, force_position: float = 0.0,
                    lines_per_band: int = 12, integral_lines_per_band: int = 12,
@@ -388,7 +454,7 @@ def noise_transfer(band_centre_hz, beam, support, wheel: ModalWheel, contact_rec
         fc, gc = fc / (2 * np.pi), gc / (2 * np.pi)
     else:
         fc = gc = np.zeros(0)
-    quad = [band_quadrature(lo[b], hi[b], fc, gc, nl, nm) for b in range(nb)]
+    quad = band_quadratures(lo, hi, fc, gc, nl, nm)
     f_all = np.concatenate([q[0] for q in quad])
     # one rail receptance per line (exact); the smooth track radiation per unit force on
     # ni + 1 evenly spaced lines per band, interpolated log–log
