@@ -3,7 +3,8 @@ costs by wheel model (the noise transfer after a cold simulation, interleaved) a
 configuration check (its section radii remembered or recomputed).
 
 Full chain = exact receptances + equivalent-track fit + time-domain force + R_eq + radiation,
-with every cache cleared before each repeat (a track change). Run:
+with every cache cleared before each repeat, or after a new pad stiffness (a track change: the
+wheel-only caches stay). Run:
     .venv/bin/python benchmarks/bench_noise.py
 """
 import statistics
@@ -31,6 +32,14 @@ def main():
         clear_caches()
         return noise(simulate(t, w, r, sim), t, w, rad)
 
+    pads = iter(range(300, 10_000, 7))  # MN/m: a new pad stiffness for every repeat
+
+    def chain_track_change():
+        # what the dashboard's pad slider costs: the track-dependent results are new, the
+        # wheel-only ones (FE section radii, shipped σ tables, wheel modes) stay cached
+        t.support.pad_stiffness = next(pads) * 1e6
+        return noise(simulate(t, w, r, sim), t, w, rad)
+
     def chain_speed_change():
         from railnoise_app import pipeline
         pipeline._SIM_CACHE.clear()  # the fit and the noise transfer stay cached
@@ -41,7 +50,8 @@ def main():
         return speed_study(t, w, r, rad, [12, 24, 36, 48, 60], workers=workers)
 
     rows = []
-    for label, fn, rep in [("full chain at 36 m/s, all caches cold (track change)", chain_cold, 9),
+    for label, fn, rep in [("full chain at 36 m/s, all caches cold", chain_cold, 9),
+                           ("full chain at 36 m/s after a pad stiffness change (track change)", chain_track_change, 9),
                            ("full chain at 36 m/s after a speed change (fit + transfer cached)", chain_speed_change, 15),
                            ("speed study 5 speeds × 3 cases, cold, 2 threads", lambda: study_cold(2), 5),
                            ("speed study 5 speeds × 3 cases, cold, 1 thread", lambda: study_cold(1), 5)]:

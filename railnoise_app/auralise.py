@@ -70,7 +70,7 @@ def _force_transfer(section, support, wheel_mass, contact_receptance, radiation_
     from .physics.bands import third_octave_bands
     from .physics.noise import _coupled_poles, line_transfer
     from .pipeline import NOISE_FMAX, NOISE_FMIN, _equivalent, _radiation_wheel
-    rad, wheel = _radiation_wheel(radiation_key, wheel_fe_key, wheel_mass)
+    params, wheel = _radiation_wheel(radiation_key, wheel_fe_key, wheel_mass)
     bands = third_octave_bands(NOISE_FMIN, NOISE_FMAX)
     f0 = bands.lower_hz[0] * 2.0 ** (-TAPER_OCTAVES) * 0.99
     f1 = bands.upper_hz[-1] * 2.0 ** TAPER_OCTAVES * 1.01
@@ -82,7 +82,7 @@ def _force_transfer(section, support, wheel_mass, contact_receptance, radiation_
         u = np.tan(np.linspace(-1.45, 1.45, 25))   # ±8 half-widths, dense at the peak
         extra = (fc[:, None] + gam[:, None] * u[None, :]).ravel()
         f = np.unique(np.concatenate([f, extra[(extra > f0) & (extra < f1)]]))
-    lt = line_transfer(f, section, support, wheel, contact_receptance, rad.parameters(), force_position=0.0)
+    lt = line_transfer(f, section, support, wheel, contact_receptance, params, force_position=0.0)
     eq = _equivalent(section, support, int(n_pairs), damping).frozen(0.0)
     alpha = (-1.0 / (wheel_mass * (2 * np.pi * f) ** 2) + contact_receptance
              + eq.receptance(f, [0.0])[0])

@@ -366,13 +366,21 @@ def run_case(config: dict | None = None) -> SimulationResult:
 NOISE_FMIN, NOISE_FMAX = 50.0, 5000.0
 
 
+@register
+@lru_cache(maxsize=8)
 def _radiation_wheel(radiation_key, wheel_fe_key, wheel_mass):
-    """The radiation model and its wheel, rebuilt from memo keys (see :func:`_wheel_fe_key`)."""
+    """The radiation inputs (:class:`~railnoise_app.physics.radiation.RadiationParameters`) and
+    the wheel, rebuilt from memo keys (see :func:`_wheel_fe_key`); both frozen.
+
+    Memoised: they depend on the radiation, FE wheel and wheel mass only, so a track change
+    (a new pad stiffness) reuses them instead of reading the section and the FE wheel's shipped
+    summary and σ tables again (≈ 9 ms of the chain with the FE wheel).
+    """
     from .models.radiation import Radiation
     from .models.wheel_fe import WheelFE
     rad = Radiation(**dict(radiation_key))
     fe_wheel = WheelFE(**dict(wheel_fe_key)) if wheel_fe_key is not None else None
-    return rad, rad.wheel(wheel_mass, fe_wheel)
+    return rad.parameters(), rad.wheel(wheel_mass, fe_wheel)
 
 
 def _wheel_fe_key(scenario: Scenario):
@@ -389,10 +397,10 @@ def _noise_transfer(section, support, wheel_mass, contact_receptance, radiation_
                     wheel_fe_key=None):
     from .physics.bands import third_octave_bands
     from .physics.noise import noise_transfer
-    rad, wheel = _radiation_wheel(radiation_key, wheel_fe_key, wheel_mass)
+    params, wheel = _radiation_wheel(radiation_key, wheel_fe_key, wheel_mass)
     bands = third_octave_bands(NOISE_FMIN, NOISE_FMAX)
     return noise_transfer(bands, section, support, wheel, contact_receptance,
-                          rad.parameters(), force_position=0.0)
+                          params, force_position=0.0)
 
 
 def noise_transfer_for(scenario, wheel: Wheel | None = None, radiation=None):
@@ -466,9 +474,9 @@ def _noise_of(scenario: Scenario, res: SimulationResult, case: str | None, n_pai
 def _line_transfer(section, support, wheel_mass, contact_receptance, radiation_key, frequencies,
                    wheel_fe_key=None):
     from .physics.noise import line_transfer
-    rad, wheel = _radiation_wheel(radiation_key, wheel_fe_key, wheel_mass)
+    params, wheel = _radiation_wheel(radiation_key, wheel_fe_key, wheel_mass)
     return line_transfer(np.array(frequencies), section, support, wheel,
-                         contact_receptance, rad.parameters(), force_position=0.0)
+                         contact_receptance, params, force_position=0.0)
 
 
 def _sound_power_lines(scenario: Scenario, res: SimulationResult, req, transfer, n_pairs: int,

@@ -4,6 +4,8 @@ import functools
 import importlib
 import pkgutil
 
+import numpy as np
+
 import railnoise_app
 from railnoise_app import caches
 
@@ -58,6 +60,9 @@ def test_clear_caches_empties_every_registered_cache():
     text = "# source: test\nr_m,z_m\n" + "".join(f"{r},{z}\n" for r, z in zip(section.r, section.z))
     WheelFE(section="custom", section_custom_csv=text).section_geometry()  # the parsed custom CSV
     WheelFE().modal_wheel(600.0)  # the shipped FE-wheel summary of the default configuration
+    WheelFE().check()  # the section's web and rim radii (filled here, not by an earlier test)
+    from railnoise_app.pipeline import noise_transfer_for
+    noise_transfer_for(Scenario())  # the FE wheel of the noise chain, kept for track changes
     info = caches.cache_info()
     empty = sorted(k for k, n in info.items() if n == 0)
     assert not empty, f"not filled by the test (extend it): {empty}"
@@ -80,3 +85,29 @@ def test_bounded_cache_bounds_and_lru_order():
         assert len(c) == 0
     finally:
         caches._REGISTRY.pop("test.bounded", None)
+
+
+def test_a_track_change_reuses_the_noise_chains_wheel_and_a_wheel_change_does_not():
+    """The radiation inputs and the wheel of the noise chain are memoised by the radiation, FE
+    wheel and wheel mass only: a new pad stiffness reuses them (and still gives a new transfer);
+    a new wheel mass or wheel model builds a new wheel."""
+    from railnoise_app.models.scenario import Scenario
+    from railnoise_app.pipeline import _radiation_wheel, noise_transfer_for
+    s = Scenario()
+    first = noise_transfer_for(s)
+    _, wheel = _radiation_wheel(*_radiation_wheel_key(s))
+    s.track.support.pad_stiffness = 2 * s.track.support.pad_stiffness
+    hits = _radiation_wheel.cache_info().hits
+    second = noise_transfer_for(s)
+    assert _radiation_wheel.cache_info().hits == hits + 1
+    assert not np.allclose(second.rail, first.rail)
+    assert _radiation_wheel(*_radiation_wheel_key(s))[1] is wheel
+    s.wheel.mass = 500.0
+    assert _radiation_wheel(*_radiation_wheel_key(s))[1] is not wheel
+    s.radiation.wheel_model = "modal"
+    assert type(_radiation_wheel(*_radiation_wheel_key(s))[1]).__name__ == "ModalWheel"
+
+
+def _radiation_wheel_key(s):
+    from railnoise_app.pipeline import _wheel_fe_key
+    return tuple(sorted(s.radiation.to_dict().items())), _wheel_fe_key(s), float(s.wheel.mass)
