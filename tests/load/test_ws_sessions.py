@@ -100,6 +100,12 @@ def test_a_speed_step_sends_its_data_captions_and_numbers_in_one_message(served_
         tabs = s.find(lambda m: type(m).__name__ == "Tabs" and len(m.tabs) == 7)
         s.reset_changes()
         s.set_property(tabs, "active", 2)  # the Noise page (built and computed on show)
+        # its first data can take longer than a quiet spell (a fresh clone compiles the numba
+        # kernels on first use): wait for it, or it would be counted as the step's
+        deadline = time.monotonic() + 120
+        while not any(("ColumnDataChanged", "data") in m for m in s.message_events()):
+            assert time.monotonic() < deadline, "the Noise page's first data never arrived"
+            time.sleep(0.05)
         s.wait_quiet()
         speed = s.slider("Speed")
         s.reset_changes()
