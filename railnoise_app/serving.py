@@ -44,7 +44,7 @@ import os
 import sys
 import time
 
-__all__ = ["configure_gc", "prepare_process", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger",
+__all__ = ["configure_gc", "prepare_process", "warm_kernels", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger",
            "WEBSOCKET_MAX_MESSAGE_BYTES", "serve_arguments", "frozen_models", "skip_document_validation",
            "skip_error_diagnostics"]
 
@@ -120,7 +120,8 @@ def prepare_process() -> bool:
     disposes it, collects, and freezes what is left: only import-time objects. It also turns
     off Bokeh's per-session document checks (:func:`skip_document_validation`) and callback
     signature checks (:func:`skip_error_diagnostics`) and installs
-    :mod:`railnoise_app.bokeh_speedups`. Returns the result of :func:`configure_gc`.
+    :mod:`railnoise_app.bokeh_speedups`, and loads the time-domain kernel
+    (:func:`warm_kernels`). Returns the result of :func:`configure_gc`.
     """
     from .dashboard import Dashboard
     dash = Dashboard()
@@ -130,12 +131,40 @@ def prepare_process() -> bool:
         page.__panel__()
     dash.dispose()
     del dash, page
+    warm_kernels()
     skip_document_validation()
     skip_error_diagnostics()
     from . import bokeh_speedups
     bokeh_speedups.install()
     gc.collect()
     return configure_gc(freeze=True)
+
+
+def warm_kernels() -> float:
+    """Compile or load the moving-wheel kernel of the time domain before any session needs it.
+
+    numba compiles ``physics.timedomain``'s kernel on its first call in a process: ≈ 2.2 s the
+    first time a checkout runs it, ≈ 0.2 s afterwards (loaded from numba's on-disk cache).
+    Without this, the first Interaction, Noise, Speed study or Pass-by page of a server's life
+    pays it, and every session waiting behind that page with it. One short run of the default
+    scenario (the shortest window its checks accept) covers the one specialisation every
+    dashboard run uses (a test checks that a default run adds none); its results stay in the
+    pipeline's caches like any run's. The reference moving-load model's kernels are not loaded
+    (a deliberately slow choice: its own run costs seconds anyway).
+
+    Returns
+    -------
+    float
+        Seconds it took (wall clock).
+    """
+    from .models.scenario import Scenario
+    from .pipeline import simulate
+    t0 = time.perf_counter()
+    s = Scenario()
+    sim = s.simulation
+    sim.duration = 1.01 * (sim.transient_bays + 2) * s.track.sleeper_spacing / sim.speed
+    simulate(s)
+    return time.perf_counter() - t0
 
 
 def skip_document_validation() -> None:

@@ -85,8 +85,10 @@ def test_timing_log_installs_the_pause_logger(fresh_gc, monkeypatch):
 
 
 def test_setup_script_freezes_imports_but_not_later_sessions():
-    """``--setup railnoise_app/serve_setup.py`` in a fresh interpreter: imports frozen, and a
-    dashboard (with its Bokeh document) built afterwards, as a session would, is collected."""
+    """``--setup railnoise_app/serve_setup.py`` in a fresh interpreter: imports frozen, the
+    time-domain kernel loaded with the one specialisation a dashboard run uses (a default run
+    afterwards compiles nothing new), and a dashboard (with its Bokeh document) built
+    afterwards, as a session would, is collected."""
     import subprocess
     import sys
     from pathlib import Path
@@ -94,6 +96,12 @@ def test_setup_script_freezes_imports_but_not_later_sessions():
 import gc, runpy, weakref, json
 runpy.run_path("railnoise_app/serve_setup.py")
 frozen = gc.get_freeze_count()
+from railnoise_app.physics import timedomain
+kernels = len(timedomain._run_kernel_batch.signatures)
+from railnoise_app.models.scenario import Scenario
+from railnoise_app.pipeline import simulate
+simulate(Scenario.from_config({"simulation": {"speed": 50.0, "excitation": "parametric"}}))
+kernels_after = len(timedomain._run_kernel_batch.signatures)
 from bokeh.document import Document
 from panel.io.state import set_curdoc
 from railnoise_app.dashboard import LIVE_DASHBOARDS, Dashboard
@@ -106,7 +114,7 @@ refs = [weakref.ref(dash), weakref.ref(dash.track), weakref.ref(doc)]
 dash.dispose(); doc.clear()
 del dash, doc
 gc.collect()
-print(json.dumps({"frozen": frozen, "before": before, "alive": [r() is not None for r in refs],
+print(json.dumps({"frozen": frozen, "kernels": [kernels, kernels_after], "before": before, "alive": [r() is not None for r in refs],
                   "thresholds": gc.get_threshold()}))
 '''
     root = Path(__file__).resolve().parents[1]
@@ -115,6 +123,7 @@ print(json.dumps({"frozen": frozen, "before": before, "alive": [r() is not None 
     assert out.returncode == 0, out.stderr[-3000:]
     rec = json.loads(out.stdout.strip().splitlines()[-1])
     assert rec["frozen"] > 100_000  # Panel, Bokeh, HoloViews, NumPy, SciPy, the app's modules
+    assert rec["kernels"] == [1, 1]  # loaded at setup; a dashboard's run needs no other
     assert rec["before"] == 0  # the setup's throw-away dashboard is gone (not frozen alive)
     assert rec["alive"] == [False, False, False]
     assert tuple(rec["thresholds"]) == serving.GC_THRESHOLDS
