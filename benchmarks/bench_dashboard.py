@@ -166,6 +166,12 @@ def wait_js(page, expr: str, timeout: float):
     page.wait_for_function(expr, timeout=timeout * 1000, polling=10)
 
 
+def wait_settled(page, timeout: float = 20):
+    """Until a data source changed and then none for 1 s: all sources of the view have arrived."""
+    wait_js(page, "() => window.__rn.ids.size > 0", timeout)
+    wait_js(page, "() => window.__rn.painted !== null && performance.now() - window.__rn.last > 1000", timeout)
+
+
 class MessageLog:
     """Bokeh protocol messages the page receives (``PATCH-DOC`` headers), with arrival times."""
 
@@ -204,9 +210,7 @@ def run_steps(page, server, label: str, view: str, steps: int, deadline: float,
         t0 = time.perf_counter()
         handle.press("ArrowRight")
         if expected is None:
-            wait_js(page, "() => window.__rn.ids.size > 0", 20)
-            # quiet for 1 s: all sources of this view have arrived
-            wait_js(page, "() => window.__rn.painted !== null && performance.now() - window.__rn.last > 1000", 20)
+            wait_settled(page)
             now, top = aria(handle)
             step = now - first
             if now + steps * step <= top + 1e-9 * abs(top):
@@ -220,8 +224,7 @@ def run_steps(page, server, label: str, view: str, steps: int, deadline: float,
             # the warm-up
             page.evaluate("() => window.__rn.reset()")
             handle.press("Home")
-            wait_js(page, "() => window.__rn.ids.size > 0", 20)
-            wait_js(page, "() => window.__rn.painted !== null && performance.now() - window.__rn.last > 1000", 20)
+            wait_settled(page)
             expected = page.evaluate("() => window.__rn.ids.size")
             expected_names = page.evaluate(SOURCE_NAMES)
             lowest = aria(handle)[0] + step

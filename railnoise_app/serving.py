@@ -161,8 +161,7 @@ def warm_kernels() -> float:
     from .pipeline import simulate
     t0 = time.perf_counter()
     s = Scenario()
-    sim = s.simulation
-    sim.duration = 1.01 * (sim.transient_bays + 2) * s.track.sleeper_spacing / sim.speed
+    s.simulation.duration = 1.01 * s.simulation.min_duration(s.track.sleeper_spacing)
     simulate(s)
     return time.perf_counter() - t0
 

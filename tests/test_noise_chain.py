@@ -237,11 +237,46 @@ def _quadrature_case(poles="coupled"):
     return lo, hi, np.r_[fc / (2 * np.pi), extra_f], np.r_[gc / (2 * np.pi), extra_g]
 
 
+def _reference_band_quadrature(lo, hi, fc, gc, n_base, n_peak):
+    """The band quadrature one band at a time, written out directly (scalar bisection on G,
+    the project's per-band implementation before ``band_quadratures``): the reference."""
+    W = hi - lo
+    near = (gc > 0) & (np.abs(fc - 0.5 * (lo + hi)) < 0.5 * W + 200.0 * gc)
+    fc, gc = fc[near], gc[near]
+    if fc.size == 0 or n_peak == 0:
+        nodes = np.linspace(lo, hi, n_base + 1)
+        weights = np.full(n_base + 1, W / n_base)
+        weights[[0, -1]] *= 0.5
+        return nodes, weights
+
+    def G(f):
+        f = np.asarray(f, dtype=float)[..., None]
+        return (n_base * (f[..., 0] - lo) / W
+                + n_peak / np.pi * np.sum(np.arctan((f - fc) / gc) - np.arctan((lo - fc) / gc), axis=-1))
+
+    def rho(f):
+        f = np.asarray(f, dtype=float)[..., None]
+        return n_base / W + n_peak / np.pi * np.sum(gc / ((f - fc) ** 2 + gc**2), axis=-1)
+
+    g_tot = float(G(hi))
+    n = max(int(round(g_tot)), n_base)
+    target = (np.arange(n) + 0.5) * g_tot / n
+    a, b = np.full(n, lo, dtype=float), np.full(n, hi, dtype=float)
+    for _ in range(44):
+        mid = 0.5 * (a + b)
+        low = G(mid) < target
+        a = np.where(low, mid, a)
+        b = np.where(low, b, mid)
+    nodes = 0.5 * (a + b)
+    return nodes, (g_tot / n) / rho(nodes)
+
+
 @pytest.mark.parametrize("poles", ["coupled", "two"])
 @pytest.mark.parametrize("n_base, n_peak", [(12, 12), (12, 0), (3, 40)])
 def test_batched_band_quadratures_equal_the_per_band_ones(n_base, n_peak, poles):
-    """``band_quadratures`` (all bands in one vectorised bisection) gives the nodes and weights
-    of ``band_quadrature`` band by band: same node count, nodes to 1e-12 and weights to 1e-10
+    """``band_quadratures`` (all bands in one vectorised bisection, padded poles) gives the
+    nodes and weights of a direct per-band bisection (``_reference_band_quadrature``), and its
+    one-band form ``band_quadrature`` the same: same node count, nodes to 1e-12 and weights to 1e-10
     relative (both bisect to 2^-44 of the band; measured 1.5e-14 and 5e-13) — in bands without
     poles, with one sharp pole, with many, and without peak nodes (``n_peak = 0``)."""
     lo, hi, fc, gc = _quadrature_case(poles)
@@ -249,11 +284,11 @@ def test_batched_band_quadratures_equal_the_per_band_ones(n_base, n_peak, poles)
     assert len(batched) == lo.size
     pole_free = 0
     for b in range(lo.size):
-        f1, w1 = noise.band_quadrature(lo[b], hi[b], fc, gc, n_base, n_peak)
-        f2, w2 = batched[b]
-        assert f1.shape == f2.shape, f"band {b}"
-        np.testing.assert_allclose(f2, f1, rtol=1e-12, err_msg=f"band {b}")
-        np.testing.assert_allclose(w2, w1, rtol=1e-10, err_msg=f"band {b}")
+        f1, w1 = _reference_band_quadrature(lo[b], hi[b], fc, gc, n_base, n_peak)
+        for f2, w2 in (batched[b], noise.band_quadrature(lo[b], hi[b], fc, gc, n_base, n_peak)):
+            assert f1.shape == f2.shape, f"band {b}"
+            np.testing.assert_allclose(f2, f1, rtol=1e-12, err_msg=f"band {b}")
+            np.testing.assert_allclose(w2, w1, rtol=1e-10, err_msg=f"band {b}")
         mid, half = 0.5 * (lo[b] + hi[b]), 0.5 * (hi[b] - lo[b])
         pole_free += not np.any(np.abs(fc - mid) < half + 200 * gc)  # listing rule of both
     if poles == "two":

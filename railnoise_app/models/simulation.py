@@ -58,10 +58,15 @@ class Simulation(Model):
                 "simulation.damping_model 'hysteretic_fit' is a fit of the equivalent track; the "
                 "reference model (simulation.model 'reference') needs 'viscous' or 'zener'")
 
+    def min_duration(self, sleeper_spacing: float) -> float:
+        """The shortest duration the analysis accepts, s: the start-up bays plus two analysed
+        bays at the speed (``sleeper_spacing`` in m)."""
+        return (self.transient_bays + 2) * sleeper_spacing / self.speed
+
     def check_window(self, sleeper_spacing: float) -> None:
         """Raise ``ValueError`` if the duration is too short for the analysis (or :meth:`check` fails)."""
         self.check()
-        need = (self.transient_bays + 2) * sleeper_spacing / self.speed
+        need = self.min_duration(sleeper_spacing)
         if self.duration < need:
             raise ValueError(
                 f"simulation.duration ({self.duration:g} s) must cover the {self.transient_bays} "

@@ -298,44 +298,28 @@ def band_quadrature(lo, hi, fc, gc, n_base, n_peak):
     ``(G(hi)/N)/ρ(f_j)``: the midpoint rule in the variable G, in which a Lorentzian peak of
     any width at a listed pole becomes smooth. A band without poles uses the trapezoid rule on
     ``n_base + 1`` evenly spaced lines (edges included; they coincide with the track lines).
+    One band of :func:`band_quadratures`.
     """
-    W = hi - lo
-    near = (gc > 0) & (np.abs(fc - 0.5 * (lo + hi)) < 0.5 * W + 200.0 * gc)
-    fc, gc = fc[near], gc[near]
-    if fc.size == 0 or n_peak == 0:  # trapezoid rule on n_base + 1 lines, edges included
-        nodes = np.linspace(lo, hi, n_base + 1)
-        weights = np.full(n_base + 1, W / n_base)
-        weights[[0, -1]] *= 0.5
-        return nodes, weights
+    return band_quadratures(np.array([lo], dtype=float), np.array([hi], dtype=float), fc, gc,
+                            n_base, n_peak)[0]
 
-    def G(f):
-        f = np.asarray(f, dtype=float)[..., None]
-        return (n_base * (f[..., 0] - lo) / W
-                + n_peak / np.pi * np.sum(np.arctan((f - fc) / gc) - np.arctan((lo - fc) / gc), axis=-1))
 
-    def rho(f):
-        f = np.asarray(f, dtype=float)[..., None]
-        return n_base / W + n_peak / np.pi * np.sum(gc / ((f - fc) ** 2 + gc**2), axis=-1)
-
-    g_tot = float(G(hi))
-    n = max(int(round(g_tot)), n_base)
-    target = (np.arange(n) + 0.5) * g_tot / n
-    a, b = np.full(n, lo, dtype=float), np.full(n, hi, dtype=float)
-    for _ in range(44):  # bisection: G is increasing (2^-44 of the band: far below a line width)
-        mid = 0.5 * (a + b)
-        low = G(mid) < target
-        a = np.where(low, mid, a)
-        b = np.where(low, b, mid)
-    nodes = 0.5 * (a + b)
-    return nodes, (g_tot / n) / rho(nodes)
+def _trapezoid(lo: float, hi: float, n_base: int):
+    """Trapezoid rule on ``n_base + 1`` evenly spaced lines, edges included (a band without poles)."""
+    nodes = np.linspace(lo, hi, n_base + 1)
+    weights = np.full(n_base + 1, (hi - lo) / n_base)
+    weights[[0, -1]] *= 0.5
+    return nodes, weights
 
 
 def band_quadratures(lo, hi, fc, gc, n_base, n_peak) -> list:
-    """:func:`band_quadrature` of every band ``[lo[b], hi[b]]`` at once (same nodes and weights).
+    """:func:`band_quadrature` of every band ``[lo[b], hi[b]]`` at once.
 
-    The bisections of all bands with poles run together (44 vectorised steps in all instead of
-    44 per band; each band's own poles padded to the largest count per band, a padding pole
-    contributing exactly 0), so the per-call overhead of NumPy is paid once.
+    A pole is listed in a band when it lies within the band's half width plus 200 half widths
+    γ_c of its centre. The bisections for the nodes of all bands with poles run together (44
+    vectorised steps in all instead of 44 per band; each band's own poles padded to the largest
+    count per band, a padding pole contributing exactly 0), so the per-call overhead of NumPy
+    is paid once.
 
     Parameters
     ----------
@@ -344,7 +328,7 @@ def band_quadratures(lo, hi, fc, gc, n_base, n_peak) -> list:
     fc, gc : array_like
         Peak centres and half widths of the Lorentzian peaks, Hz.
     n_base, n_peak : int
-        As :func:`band_quadrature`.
+        Nodes per band without peaks, and per unit of peak area (see :func:`band_quadrature`).
 
     Returns
     -------
@@ -356,10 +340,8 @@ def band_quadratures(lo, hi, fc, gc, n_base, n_peak) -> list:
     W = hi - lo
     near = (gc > 0)[None, :] & (np.abs(fc[None, :] - 0.5 * (lo + hi)[:, None])
                                < 0.5 * W[:, None] + 200.0 * gc[None, :])
-    out = [None] * lo.size
     with_poles = np.flatnonzero(near.any(axis=1)) if (n_peak and fc.size) else np.zeros(0, int)
-    for b in np.setdiff1d(np.arange(lo.size), with_poles):
-        out[b] = band_quadrature(lo[b], hi[b], fc[:0], gc[:0], n_base, n_peak)
+    out = [_trapezoid(lo[b], hi[b], n_base) for b in range(lo.size)]
     if with_poles.size == 0:
         return out
     # per band with poles: its poles, padded to the largest count with a pole so far above
@@ -382,7 +364,7 @@ def band_quadratures(lo, hi, fc, gc, n_base, n_peak) -> list:
     fcn, gcn, scale = fcp[band], gcp[band], n_base / Wb[band]
     rhs = (k + 0.5) * g_tot[band] / n[band] + c * atan_lo[band]
     a, b = lob[band].copy(), hib[band].copy()
-    for _ in range(44):  # as band_quadrature
+    for _ in range(44):  # bisection: G is increasing (2^-44 of the band: far below a line width)
         mid = 0.5 * (a + b)
         low = scale * (mid - lob[band]) + c * np.sum(np.arctan((mid[:, None] - fcn) / gcn), axis=1) < rhs
         a = np.where(low, mid, a)

@@ -141,8 +141,12 @@ def efficiency_data(modes: fe.FEModes, frequency_hz, sigma, rigid_sigma) -> dict
     return out
 
 
-def band_quadrature(lo: float, hi: float, poles_hz, widths_hz, n_base: int = 12,
-                    n_peak: int = 16) -> tuple[np.ndarray, np.ndarray]:
+#: Lines per band and per resonance of the family split's band integrals
+_N_BASE, _N_PEAK = 12, 16
+
+
+def band_quadrature(lo: float, hi: float, poles_hz, widths_hz, n_base: int = _N_BASE,
+                    n_peak: int = _N_PEAK) -> tuple[np.ndarray, np.ndarray]:
     """Lines and weights (Hz) for a band integral with Lorentzian peaks at ``poles_hz``.
 
     The noise chain's own band quadrature (:mod:`railnoise_app.physics.noise`: the midpoint rule
@@ -196,10 +200,12 @@ def family_power_data(wheel: wr.FEModalWheel, sound_power, damping_ratio=None) -
     total_w = 10 ** (np.asarray(sp.wheel_db, dtype=float) / 10)  # pW
     out = {"frequency": np.asarray(sp.band_centre_hz, dtype=float)}
     parts = {name: np.full(fc.size, np.nan) for name in wr.POWER_FAMILIES}
+    from ..physics.noise import band_quadratures
+    quad = band_quadratures(lo, hi, fk, zeta * fk, _N_BASE, _N_PEAK)  # every band at once
     for b in range(fc.size):
         if not np.isfinite(total_w[b]):
             continue
-        f, w = band_quadrature(lo[b], hi[b], fk, zeta * fk)
+        f, w = quad[b]
         per = wr.wheel_power_by_family(wheel, f)
         integral = {k: float(np.sum(w * v)) for k, v in per.items()}
         tot = sum(integral[k] for k in wr.POWER_FAMILIES)

@@ -21,7 +21,7 @@ import pytest
 from railnoise_app.models.track import Support, Track
 from railnoise_app.views.receptance import ReceptanceView
 from tests.load.wsclient import WsSession
-from tests.ui.conftest import free_port
+from tests.ui.conftest import free_port, wait_until
 
 pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[2]
@@ -102,10 +102,8 @@ def test_a_speed_step_sends_its_data_captions_and_numbers_in_one_message(served_
         s.set_property(tabs, "active", 2)  # the Noise page (built and computed on show)
         # its first data can take longer than a quiet spell (a fresh clone compiles the numba
         # kernels on first use): wait for it, or it would be counted as the step's
-        deadline = time.monotonic() + 120
-        while not any(("ColumnDataChanged", "data") in m for m in s.message_events()):
-            assert time.monotonic() < deadline, "the Noise page's first data never arrived"
-            time.sleep(0.05)
+        wait_until(lambda: any(("ColumnDataChanged", "data") in m for m in s.message_events()),
+                   timeout=120, msg="the Noise page's first data")
         s.wait_quiet()
         speed = s.slider("Speed")
         s.reset_changes()
