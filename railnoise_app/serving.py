@@ -121,7 +121,8 @@ def prepare_process() -> bool:
     off Bokeh's per-session document checks (:func:`skip_document_validation`) and callback
     signature checks (:func:`skip_error_diagnostics`) and installs
     :mod:`railnoise_app.bokeh_speedups`, and loads the time-domain kernel
-    (:func:`warm_kernels`). Returns the result of :func:`configure_gc`.
+    (:func:`warm_kernels`; ``RAILNOISE_WARM_KERNELS=0`` skips it, for
+    ``benchmarks/bench_first_compute.py``). Returns the result of :func:`configure_gc`.
     """
     from .dashboard import Dashboard
     dash = Dashboard()
@@ -131,7 +132,8 @@ def prepare_process() -> bool:
         page.__panel__()
     dash.dispose()
     del dash, page
-    warm_kernels()
+    if os.environ.get("RAILNOISE_WARM_KERNELS", "1") != "0":  # "0": to measure without it
+        warm_kernels()
     skip_document_validation()
     skip_error_diagnostics()
     from . import bokeh_speedups
