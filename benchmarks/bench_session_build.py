@@ -9,7 +9,8 @@ measures the same through a real ``panel serve`` with its HTTP and websocket wor
 
 ``--compare diagnostics`` instead alternates Bokeh's callback-signature checks on and off
 (:func:`railnoise_app.serving.skip_error_diagnostics`), the speed-ups installed in both;
-``--compare shell`` the whole page and the page without the first page's figures and controls
+``--compare defaults`` alternates only the memoised ``instance_default`` (the last of the
+speed-ups) with Bokeh's own, the other speed-ups installed in both; ``--compare shell`` the whole page and the page without the first page's figures and controls
 (template, sidebar, guide, preset buttons, view tabs: what a first page without figures would
 cost), both as served.
 
@@ -79,9 +80,11 @@ def one_session(shell_only: bool = False) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pairs", type=int, default=20, help="sessions built per variant (alternating)")
-    ap.add_argument("--compare", choices=("speedups", "diagnostics", "shell"), default="speedups",
+    ap.add_argument("--compare", choices=("speedups", "diagnostics", "defaults", "shell"),
+                    default="speedups",
                     help="what alternates: bokeh_speedups uninstalled/installed, Bokeh's "
-                         "callback-signature checks on/off (speed-ups installed), or the whole "
+                         "callback-signature checks on/off (speed-ups installed), Bokeh's own "
+                         "PropertyDescriptor.instance_default/the memoised one, or the whole "
                          "page/the page without the first page's figures and controls (as served)")
     args = ap.parse_args(argv)
     from railnoise_app.serving import prepare_process
@@ -110,6 +113,14 @@ def main(argv=None) -> int:
     elif args.compare == "diagnostics":
         names = ("signature checks on", "checks off")
         setups = (lambda: checks.set_value(True), lambda: checks.set_value(False))
+    elif args.compare == "defaults":
+        from bokeh.core.property.descriptors import PropertyDescriptor
+        memo = PropertyDescriptor.instance_default
+        if getattr(memo, "__wrapped__", None) is None:
+            raise SystemExit("this checkout's bokeh_speedups does not memoise instance_default")
+        names = ("Bokeh's instance_default", "memoised")
+        setups = (lambda: setattr(PropertyDescriptor, "instance_default", memo.__wrapped__),
+                  lambda: setattr(PropertyDescriptor, "instance_default", memo))
     else:
         names = ("whole page", "shell only")
         setups = (lambda: None, lambda: None)
@@ -120,6 +131,8 @@ def main(argv=None) -> int:
                 setup()
                 runs[name].append(one_session(shell_only=name == "shell only"))
     finally:  # as served
+        if args.compare == "defaults":
+            setups[1]()
         bokeh_speedups.install()
         checks.set_value(False)
     print(f"New session's document in-process ({machine()}); thread CPU, medians over "

@@ -1,8 +1,8 @@
 """Memoisations of Bokeh's property-default machinery, for the server process.
 
 Building a new session's document creates ~300 Bokeh models, and every read of a property that
-still has its default walks Bokeh's default machinery; three pure lookups in it are recomputed
-on each of the ~20 000 reads per session although their answers never change in a process, and
+still has its default walks Bokeh's default machinery; pure lookups in it are recomputed on
+each of the ~20 000 reads per session although their answers never change in a process, and
 serialising a model reads every default it then drops:
 
 * ``HasProps._overridden_defaults()`` (class method): merges the ``__overridden_defaults__`` of
@@ -23,7 +23,14 @@ serialising a model reads every default it then drops:
   not read when its default is stable (no side effect of reading it) and defined (reading it
   cannot raise), which is constant per (descriptor, class). Only installed when Bokeh's
   function is the one this was written against (:data:`QUERY_SOURCE_SHA256`, Bokeh 3.9), else
-  Bokeh's own stays.
+  Bokeh's own stays;
+* ``PropertyDescriptor.instance_default(obj)`` (what every read of an unset property returns):
+  Bokeh copies the class's default and validates it again (``prepare_value``) on every read
+  (≈ 5 800 reads of unthemed defaults per new session, ≈ 3 800 of them of immutable values). For a model without a theme value for the property, a
+  stable default and validation on, the answer depends only on (descriptor, class), so an
+  answer of an immutable type (``None``, ``bool``, ``int``, ``float``, ``str``) is kept per
+  (descriptor, class) and returned again; any other value (lists, dicts, models, whatever
+  needs a fresh copy), a themed model's value and a read with validation off take Bokeh's path.
 
 Measured with ``benchmarks/bench_session_build.py`` (interleaved with Bokeh's own in one
 process; the README's Capacity table): −32 % of a new session's server CPU, −70 % of the
@@ -140,12 +147,13 @@ def _expected_shape() -> bool:
     od = HasProps.__dict__.get("_overridden_defaults")
     tv = HasProps.__dict__.get("themed_values")
     hud = PropertyDescriptor.__dict__.get("has_unstable_default")
-    return isinstance(od, classmethod) and callable(tv) and callable(hud)
+    idf = PropertyDescriptor.__dict__.get("instance_default")
+    return isinstance(od, classmethod) and callable(tv) and callable(hud) and callable(idf)
 
 
 def install() -> bool:
-    """Memoise the three lookups and, for the Bokeh it copies, the serialisation query
-    (idempotent). Returns whether Bokeh is patched now."""
+    """Memoise the lookups and, for the Bokeh it copies, the serialisation query (idempotent).
+    Returns whether Bokeh is patched now."""
     if installed():
         return True
     if os.environ.get(ENV, "1").strip() == "0" or not _expected_shape():
@@ -156,8 +164,12 @@ def install() -> bool:
     overridden = HasProps.__dict__["_overridden_defaults"].__func__
     unstable = PropertyDescriptor.__dict__["has_unstable_default"]
     themed = HasProps.__dict__["themed_values"]
+    default = PropertyDescriptor.__dict__["instance_default"]
     by_class: dict = {}
     by_descriptor: dict = {}
+    defaults: dict = {}
+    from bokeh.core.property.bases import validation_on
+    immutable = (type(None), bool, int, float, str)
 
     def _overridden_defaults(cls):
         try:
@@ -177,19 +189,35 @@ def install() -> bool:
     def themed_values(self):
         return self.__dict__.get("__themed_values__")
 
+    def instance_default(self, obj):
+        theme = obj.themed_values()
+        if theme is not None and self.name in theme:
+            return default(self, obj)  # (the theme's value: Bokeh's path)
+        key = (self, type(obj))
+        try:
+            return defaults[key]
+        except KeyError:
+            pass
+        value = default(self, obj)
+        if (type(value) in immutable and validation_on()
+                and not self.has_unstable_default(obj)):
+            defaults[key] = value
+        return value
+
     query = HasProps.__dict__["query_properties_with_values"]
     patches = [(_overridden_defaults, overridden), (has_unstable_default, unstable),
-               (themed_values, themed)]
+               (themed_values, themed), (instance_default, default)]
     faster_query = _make_query_properties_with_values() if _query_source_matches() else None
     if faster_query is not None:
         patches.append((faster_query, query))
     for fn, orig in patches:
         fn.__doc__, fn.__wrapped__ = orig.__doc__, orig
     _ORIGINALS.update(overridden=HasProps.__dict__["_overridden_defaults"], unstable=unstable,
-                      themed=themed, query=query)
+                      themed=themed, default=default, query=query)
     HasProps._overridden_defaults = classmethod(_overridden_defaults)
     PropertyDescriptor.has_unstable_default = has_unstable_default
     HasProps.themed_values = themed_values
+    PropertyDescriptor.instance_default = instance_default
     if faster_query is not None:
         HasProps.query_properties_with_values = faster_query
     return True
@@ -204,5 +232,6 @@ def uninstall() -> None:
     HasProps._overridden_defaults = _ORIGINALS["overridden"]
     PropertyDescriptor.has_unstable_default = _ORIGINALS["unstable"]
     HasProps.themed_values = _ORIGINALS["themed"]
+    PropertyDescriptor.instance_default = _ORIGINALS["default"]
     HasProps.query_properties_with_values = _ORIGINALS["query"]
     _ORIGINALS.clear()

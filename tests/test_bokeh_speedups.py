@@ -184,3 +184,68 @@ def test_unset_required_property_still_raises_when_serialised(patched):
     assert "title" not in slider.properties_with_values(include_defaults=False)
     with pytest.raises(UnsetValueError, match="data_source"):
         GlyphRenderer().properties_with_values(include_defaults=False)
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, type) or isinstance(b, type):  # (an exception's type, see _answer)
+        return a is b
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, HasProps):  # (a fresh model each read: equal by type)
+        return True
+    if isinstance(a, float) and a != a:
+        return b != b  # (NaN defaults, e.g. DataRange.start)
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    try:
+        return bool(a == b)
+    except Exception:  # noqa: BLE001 (e.g. arrays, models: the type is what is compared)
+        return True
+
+
+def test_instance_defaults_equal_bokehs(patched):
+    """Every property of every model class: the memoised default read gives Bokeh's value, the
+    same the second time (from the cache), and a mutable default is a fresh object each read
+    (never one shared between models)."""
+    orig = PropertyDescriptor.instance_default.__wrapped__
+    n = cached = 0
+    for cls in _all_classes():
+        obj = cls.__new__(cls)  # (only its type and theme are read)
+        for name in cls.properties(_with_props=False):
+            descriptor = cls.lookup(name)
+            method = getattr(type(descriptor), "instance_default", None)
+            if getattr(method, "__wrapped__", None) is not orig:
+                continue  # (alias descriptors have their own)
+            expected = _answer(orig, descriptor, obj)
+            first = _answer(method, descriptor, obj)
+            second = _answer(method, descriptor, obj)
+            assert _same(first, expected) and _same(second, expected), (cls, name)
+            if isinstance(first, (list, dict, set)):
+                assert first is not second, (cls, name)
+            if type(first) in (type(None), bool, int, float, str):
+                cached += 1
+            n += 1
+    assert n > 5000 and cached > 2000
+
+
+def test_instance_default_follows_theme_and_validation(patched):
+    """A theme's value wins over the memoised default, and is gone with the theme; a read with
+    Bokeh's validation off gives what Bokeh gives (and is not kept)."""
+    from bokeh.core.property.validation import validate
+    from bokeh.models import Title
+    plain = Title(text="a").text_font_size
+    themed = Title(text="b")
+    themed.apply_theme({"text_font_size": "31px"})
+    assert themed.text_font_size == "31px" and Title(text="c").text_font_size == plain
+    themed.apply_theme({})
+    assert themed.text_font_size == plain
+    orig = PropertyDescriptor.instance_default.__wrapped__
+    descriptor = Title.lookup("align")
+    validate(False)
+    try:
+        assert descriptor.instance_default(Title(text="d")) == orig(descriptor, Title(text="e"))
+    finally:
+        validate(True)
+    assert Title(text="f").align == orig(descriptor, Title(text="g"))
