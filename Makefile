@@ -6,6 +6,8 @@ PORT ?= 5006
 ## ADDRESS=0.0.0.0 serves a class on the network: anyone who can reach this machine opens the
 ## dashboard (no authentication, no TLS; see "Serving a class" in README.md)
 ADDRESS ?= 127.0.0.1
+## server processes (make serve PROCS=2: a class on a 2-core machine; see the README)
+PROCS ?= 1
 
 .PHONY: serve test test-fast install install-test browser-deps bench clean
 
@@ -24,7 +26,7 @@ install-test: $(BIN)/python
 ## its own place with 2 worker threads, allowing the websocket from localhost, 127.0.0.1 and
 ## $(ADDRESS):$(PORT) (any host name for 0.0.0.0)
 serve: install
-	@$(BIN)/railnoise serve --address $(ADDRESS) --port $(PORT) --threads 2
+	@$(BIN)/railnoise serve --address $(ADDRESS) --port $(PORT) --threads 2 --procs $(PROCS)
 
 ## Chromium for the browser tests comes from Debian (Playwright cannot download browsers here)
 browser-deps:

@@ -19,12 +19,16 @@ a browser (the server builds the session's document then) and opens that session
    sessions one by one:
    wall time GET → document with plot data received, and their CPU.
 
+``--procs N`` starts the server as ``railnoise serve --procs N`` does (N processes,
+``--reuse-sessions``: the page comes from a kept session, each session's document is built
+when its websocket connects); CPU and memory are then summed over the processes.
+
 No session is closed before the end (a closed session's later expiry, with the full garbage
 collection Bokeh runs then, would fall into another measurement). Medians are printed. CPU time is robust on a shared machine; wall times are not (they include
 waiting for a core): the machine's load average is printed with them.
 
 Usage: ``.venv/bin/python benchmarks/bench_session.py [--sessions 8] [--open 30] [--repeat 5]
-[--threads 2] [--serve-arg=--flag ...]``
+[--threads 2] [--procs 1] [--serve-arg=--flag ...]``
 """
 from __future__ import annotations
 
@@ -71,6 +75,12 @@ def process_cpu(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def process_tree(pid: int) -> list[int]:
+    """``pid`` and its child processes (``--procs`` > 1: Panel's worker processes)."""
+    from tests.load.served import child_pids
+    return [pid, *child_pids(pid)]
+
+
 def rss_mb(pid: int) -> float:
     """Resident memory of a process in MB (``/proc/<pid>/status``)."""
     with open(f"/proc/{pid}/status") as fh:
@@ -80,11 +90,11 @@ def rss_mb(pid: int) -> float:
     return float("nan")
 
 
-def serve_command(port: int, threads: int, setup: str, extra=()) -> list[str]:
-    """The ``panel serve`` command of ``railnoise serve`` on loopback, with ``setup``."""
+def serve_command(port: int, threads: int, setup: str, extra=(), procs: int = 1) -> list[str]:
+    """The ``panel serve`` command of ``railnoise serve [--procs N]`` on loopback, with ``setup``."""
     try:
         from railnoise_app.serving import serve_arguments
-        flags = serve_arguments(threads=threads)
+        flags = serve_arguments(threads=threads, procs=procs) if procs > 1 else serve_arguments(threads=threads)
     except ImportError:  # an older tree: the flags railnoise serve used then
         flags = ["--num-threads", str(threads), "--check-unused-sessions", "10000",
                  "--unused-session-lifetime", "60000", "--warm"]
@@ -97,11 +107,11 @@ class PhaseServer:
     """``panel serve`` in a subprocess, collecting its ``RAILNOISE_PHASE`` lines."""
 
     def __init__(self, port: int, threads: int = 2, setup: str = "benchmarks/_session_phases.py",
-                 extra=()):
+                 extra=(), procs: int = 1):
         self.port = port
         self.url = f"http://127.0.0.1:{port}/app"
         env = dict(os.environ, PYTHONUNBUFFERED="1")
-        self.proc = subprocess.Popen(serve_command(port, threads, setup, extra), cwd=ROOT, env=env,
+        self.proc = subprocess.Popen(serve_command(port, threads, setup, extra, procs), cwd=ROOT, env=env,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                                      start_new_session=True)
         self.phases: list[tuple[float, dict]] = []
@@ -132,7 +142,18 @@ class PhaseServer:
                 time.sleep(0.1)
 
     def cpu(self) -> float:
-        return process_cpu(self.proc.pid)
+        """CPU time of the server [s]: its process and (``--procs``) its worker processes."""
+        total = 0.0
+        for pid in process_tree(self.proc.pid):
+            try:
+                total += process_cpu(pid)
+            except OSError:  # (a process that just ended)
+                pass
+        return total
+
+    def rss(self) -> float:
+        """Resident memory of the server [MB], worker processes included."""
+        return sum(rss_mb(pid) for pid in process_tree(self.proc.pid))
 
     def wait_idle(self, quiet: float = 0.3, timeout: float = 20.0) -> float:
         """Wait until the server used no CPU for ``quiet`` s; returns its CPU time then."""
@@ -211,11 +232,14 @@ def main(argv=None) -> int:
     ap.add_argument("--open", type=int, default=30, help="sessions opened at once, then kept open")
     ap.add_argument("--repeat", type=int, default=5, help="new sessions measured with --open open")
     ap.add_argument("--threads", type=int, default=2, help="panel serve --num-threads")
+    ap.add_argument("--procs", type=int, default=1,
+                    help="server processes (railnoise serve --procs: --num-procs with "
+                         "--reuse-sessions); CPU and memory are summed over them")
     ap.add_argument("--serve-arg", action="append", default=[], help="extra panel serve argument")
     ap.add_argument("--json", action="store_true", help="also print the results as one JSON line")
     args = ap.parse_args(argv)
 
-    server = PhaseServer(free_port(), threads=args.threads, extra=args.serve_arg)
+    server = PhaseServer(free_port(), threads=args.threads, extra=args.serve_arg, procs=args.procs)
     sessions = []
     try:
         server.wait_ready()
@@ -228,7 +252,7 @@ def main(argv=None) -> int:
             seq.append(rec)
         # these stay open: a closed session expires later (60 s), and its destruction (Bokeh
         # collects garbage then) would land in the measurements below
-        rss0 = rss_mb(server.proc.pid)
+        rss0 = server.rss()
         opened, t_burst, cpu_burst, burst_loads = burst(server, args.open) if args.open else ([], 0.0, None, [])
         sessions.extend(opened)
         loaded = []
@@ -236,7 +260,7 @@ def main(argv=None) -> int:
             sess, rec = new_session(server)
             sessions.append(sess)
             loaded.append(rec)
-        rss1 = rss_mb(server.proc.pid)
+        rss1 = server.rss()
     finally:
         for s in sessions:
             s.close()
@@ -244,7 +268,9 @@ def main(argv=None) -> int:
 
     load = os.getloadavg()
     print(f"New dashboard session ({machine()}; load average {load[0]:.1f} {load[1]:.1f}); "
-          f"`panel serve` with --num-threads {args.threads}, browser-less clients "
+          f"`panel serve` with --num-threads {args.threads}"
+          + (f", {args.procs} processes (railnoise serve --procs {args.procs})" if args.procs > 1 else "")
+          + ", browser-less clients "
           f"(GET page + websocket). Medians over {len(seq)} sessions, one at a time.\n")
     rows = []
     for key, label, _nested in PHASES:
@@ -274,7 +300,8 @@ def main(argv=None) -> int:
                   "max [s] (burst: all loaded)", "server CPU per session [s]", "plot data in document"])
     if args.open:
         n_open = args.open + len(loaded)  # opened after the first RSS reading
-        print(f"\nServer memory: {rss0:.0f} MB before the {args.open} sessions, {rss1:.0f} MB with "
+        summed = " (summed over the processes: pages they share are counted in each)" if args.procs > 1 else ""
+        print(f"\nServer memory{summed}: {rss0:.0f} MB before the {args.open} sessions, {rss1:.0f} MB with "
               f"{n_open} open ({(rss1 - rss0) / n_open:.1f} MB per session).")
     print("\nTarget (issue 15): first page ≤ 2 s with 30 open sessions; ≤ 0.15 s server CPU per new session.")
     if args.json:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import panel as pn
 
 from railnoise_app.dashboard import Dashboard
-from railnoise_app.serving import configure_gc, frozen_models
+from railnoise_app.serving import configure_gc, frozen_models, local_stylesheets
 
 __all__ = ["Dashboard", "create_app"]
 
@@ -57,3 +57,6 @@ if SERVED or __name__ == "__main__":
     configure_gc(freeze=False)
     with frozen_models(pn.state.curdoc):  # one walk over the document's models, not one per root
         create_app().servable(title="railnoise")
+    # this server's copy of Panel's CSS for the session's stylesheets, now and later (with
+    # --procs no page is rendered from this document, which is where Panel would set them)
+    local_stylesheets(pn.state.curdoc)

@@ -281,9 +281,13 @@ def cmd_serve(args) -> int:
     import socket
     from pathlib import Path
 
-    from .serving import WEBSOCKET_MAX_MESSAGE_BYTES
+    from .serving import serve_arguments
     if not 0 < args.port < 65536:
         raise CLIError(f"--port must be between 1 and 65535, got {args.port}")
+    if not 1 <= args.procs <= 64:
+        raise CLIError(f"--procs must be between 1 and 64, got {args.procs}")
+    if args.threads < 0:
+        raise CLIError(f"--threads must be 0 or more, got {args.threads}")
     port, address = args.port, args.address.strip()
     if not address:
         raise CLIError("--address must not be empty (use 0.0.0.0 for every network interface)")
@@ -302,10 +306,8 @@ def cmd_serve(args) -> int:
         note = f" (listening on {address}: no authentication, no TLS)"
     app = Path(__file__).resolve().parent / "app.py"
     cmd = [sys.executable, "-m", "panel", "serve", str(app), "--port", str(port),
-           "--address", address, "--num-threads", str(args.threads),
-           "--check-unused-sessions", "10000", "--unused-session-lifetime", "60000", "--warm",
-           "--setup", str(app.parent / "serve_setup.py"),
-           "--websocket-max-message-size", str(WEBSOCKET_MAX_MESSAGE_BYTES)]
+           "--address", address, *serve_arguments(threads=args.threads, procs=args.procs),
+           "--setup", str(app.parent / "serve_setup.py")]
     for origin in origins:
         cmd += ["--allow-websocket-origin", origin]
     if args.show:
@@ -439,12 +441,18 @@ def build_parser() -> argparse.ArgumentParser:
                      "Start the dashboard server (this process becomes it) and print the URL to "
                      "open.",
                      ("railnoise serve", "railnoise serve --address 0.0.0.0 --port 5006   (a class "
-                                         "on the network)"))
+                                         "on the network)",
+                      "railnoise serve --address 0.0.0.0 --procs 2   (two processes: a class "
+                      "arriving at once waits half as long)"))
     sv.add_argument("--port", type=int, default=5006, help="port (default 5006)")
     sv.add_argument("--address", default="127.0.0.1",
                     help="address to listen on (default 127.0.0.1: this machine only; "
                          "0.0.0.0: every network interface, no authentication)")
     sv.add_argument("--threads", type=int, default=2, help="server worker threads (default 2)")
+    sv.add_argument("--procs", type=int, default=1,
+                    help="server processes sharing the port (default 1; a class arriving at "
+                         "once on a 2-core machine: 2). Each page is answered from a kept "
+                         "session and the app is built when its websocket connects")
     sv.add_argument("--show", action="store_true", help="open a browser")
     sv.set_defaults(func=cmd_serve)
 

@@ -46,7 +46,7 @@ import time
 
 __all__ = ["configure_gc", "prepare_process", "warm_kernels", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger",
            "WEBSOCKET_MAX_MESSAGE_BYTES", "serve_arguments", "frozen_models", "skip_document_validation",
-           "skip_error_diagnostics"]
+           "skip_error_diagnostics", "local_stylesheets"]
 
 #: The server's limit for one incoming websocket message [bytes] (``panel serve
 #: --websocket-max-message-size``). The largest legitimate message is an accepted upload: a
@@ -225,26 +225,93 @@ def frozen_models(doc):
         yield
 
 
-def serve_arguments(threads: int = 2) -> list[str]:
+def serve_arguments(threads: int = 2, procs: int = 1) -> list[str]:
     """The ``panel serve`` options of ``railnoise serve`` besides port, address and origins.
 
     Parameters
     ----------
     threads : int
         Worker threads for the sessions' callbacks (``--num-threads``; 0: on the event loop).
+    procs : int
+        Server processes (``--num-procs``). Above 1 the processes share the port and each page
+        is answered from a session kept for that purpose (``--reuse-sessions``): the session's
+        document is then built when its websocket connects, in whichever process that
+        connection reaches, so a page's request and its websocket need not meet in the same
+        process (with ``--num-procs`` alone each would build the app). ``--warm`` is left out
+        then: Panel cannot build the warm session before it forks on Python < 3.12, and the
+        uninitialised one it keeps would answer pages without the template.
 
     Returns
     -------
     list of str
         Options: worker threads; unused sessions (a closed tab) expire after 60 s, checked every
         10 s; ``--warm`` (app.py runs once at start-up, so the first student does not pay the
-        imports); the websocket message limit (``WEBSOCKET_MAX_MESSAGE_BYTES``).
+        imports) or the processes; the websocket message limit (``WEBSOCKET_MAX_MESSAGE_BYTES``).
     """
-    args = ["--check-unused-sessions", "10000", "--unused-session-lifetime", "60000", "--warm",
+    if int(procs) < 1:
+        raise ValueError(f"serve procs must be at least 1, got {procs}")
+    args = ["--check-unused-sessions", "10000", "--unused-session-lifetime", "60000",
+            *(["--warm"] if procs == 1 else ["--num-procs", str(int(procs)), "--reuse-sessions"]),
             "--websocket-max-message-size", str(WEBSOCKET_MAX_MESSAGE_BYTES)]
     if threads:
         args = ["--num-threads", str(threads), *args]
     return args
+
+
+def local_stylesheets(doc) -> int:
+    """Point the document's component stylesheets at this server's copy of Panel's CSS.
+
+    Panel does this when it renders a session's HTML page (``patch_model_css``: Panel's
+    components name their CSS by its CDN address until then). With ``--reuse-sessions``
+    (:func:`serve_arguments` with ``procs`` > 1) a session's page comes from another, kept
+    session, and the session itself is built when its websocket connects: nothing renders a
+    page from its document, and without this its stylesheets would point at the CDN (not
+    reachable offline: unstyled buttons, cards and alerts), nor would those Panel adds later
+    (a loading spinner's: Panel patches them with the document's ``dist_url`` template
+    variable, which a page render sets; so does this). Idempotent (a page rendered from this
+    document afterwards changes nothing). ``app.py`` calls it for every served session (without
+    ``--procs`` it only does earlier what the page render does). Known gap: Panel still
+    sometimes hands out a loading spinner's or an alert's stylesheet with its CDN address later
+    (seen in Chromium on the Listen page after visiting every page, in about one of six
+    sessions, with and without ``--procs``, before and after this; cause not found): that
+    element is then unstyled on an offline machine.
+
+    Parameters
+    ----------
+    doc : bokeh.document.Document or None
+        The session's document, after the app was built in it.
+
+    Returns
+    -------
+    int
+        The number of the document's roots (0 outside a server session: nothing done).
+    """
+    from bokeh.models import ImportedStyleSheet
+    from panel.io.resources import LOCAL_DIST, patch_stylesheet
+    from panel.io.state import state
+    if doc is None or doc.session_context is None:
+        return 0
+    dist_url = f"{state.rel_path}/{LOCAL_DIST}" if state.rel_path else LOCAL_DIST
+    # what later stylesheets (e.g. a loading spinner's) are patched with, as after a page render
+    doc._template_variables["dist_url"] = dist_url
+    # Panel's patch_model_css, over the document's model index (one pass; Panel walks each
+    # root's graph) and, like it, without change events (nothing is connected yet)
+    held, events = doc.callbacks.hold_value, list(doc.callbacks._held_events)
+    doc.hold()
+    try:
+        # (and those Panel keeps for the document's objects not shown yet: its per-document
+        # stylesheet cache hands them out later, unpatched, e.g. the loading spinner's)
+        cached = list(state._stylesheets.get(doc, {}).values())
+        for model in [*doc.models, *cached]:
+            if isinstance(model, ImportedStyleSheet):
+                patch_stylesheet(model, dist_url)
+    finally:
+        doc.callbacks._held_events = events
+        if held or not state._loaded.get(doc):
+            doc.callbacks._hold = held
+        else:
+            doc.unhold()
+    return len(doc.roots)
 
 
 def _thresholds() -> tuple[int, ...]:

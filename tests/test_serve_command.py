@@ -163,3 +163,15 @@ def test_serve_uses_the_recipes_server_options(exec_args, capsys):
         assert arg in cmd, arg
         if i + 1 < len(want) and not want[i + 1].startswith("--"):
             assert _option(cmd, arg) == want[i + 1], arg
+
+
+def test_procs_start_processes_that_answer_pages_from_a_kept_session(exec_args, capsys):
+    """``--procs 2``: Panel's processes (``--num-procs``) with page answers from a kept session
+    (``--reuse-sessions``) and no ``--warm`` (Panel cannot warm before forking on 3.11)."""
+    cmd, _ = exec_args(capsys, "--procs", "2")
+    assert _option(cmd, "--num-procs") == "2" and "--reuse-sessions" in cmd
+    assert "--warm" not in cmd
+    cmd, _ = exec_args(capsys)
+    assert "--num-procs" not in cmd and "--reuse-sessions" not in cmd and "--warm" in cmd
+    assert cli.main(["serve", "--procs", "0"]) == 2
+    assert "--procs must be between 1 and 64" in capsys.readouterr().err

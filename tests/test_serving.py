@@ -231,3 +231,35 @@ def test_served_document_passes_bokehs_checks():
 def test_app_module_is_not_served_when_imported():
     from railnoise_app import app
     assert app.SERVED is False  # imported (tests, notebooks): builds nothing at import
+
+
+def test_serve_arguments_with_processes():
+    args = serving.serve_arguments(threads=2, procs=2)
+    assert args[args.index("--num-procs") + 1] == "2" and "--reuse-sessions" in args
+    assert "--warm" not in args
+    assert "--num-procs" not in serving.serve_arguments(threads=2)
+    with pytest.raises(ValueError, match="at least 1"):
+        serving.serve_arguments(procs=0)
+
+
+def test_local_stylesheets_points_component_css_at_this_server():
+    """What Panel does when it renders a session's page, for a document no page is rendered
+    from (``--reuse-sessions``): CDN stylesheet URLs become this server's, idempotently."""
+    from types import SimpleNamespace
+
+    from bokeh.document import Document
+    from bokeh.models import Div, ImportedStyleSheet
+    from panel.io.resources import CDN_DIST, LOCAL_DIST
+    from panel.io.state import set_curdoc
+    doc = Document()
+    sheet = ImportedStyleSheet(url=CDN_DIST + "css/button.css")
+    doc.add_root(Div(text="x", stylesheets=[sheet]))
+    assert serving.local_stylesheets(doc) == 0  # no server session: left alone
+    doc._session_context = lambda: SimpleNamespace(request=None)  # (Bokeh keeps a weakref)
+    with set_curdoc(doc):
+        assert serving.local_stylesheets(doc) == 1
+        first = sheet.url
+        assert first.startswith(LOCAL_DIST) and first.split("?")[0].endswith("css/button.css")
+        serving.local_stylesheets(doc)
+        assert doc._template_variables["dist_url"] == LOCAL_DIST  # (for stylesheets added later)
+    assert sheet.url == first

@@ -13,7 +13,7 @@ import urllib.parse
 
 from ..physics.textinput import short_repr  # the one message-quoting helper
 
-__all__ = ["parse_query_safely", "without", "clean_request_query", "short_repr", "MAX_VALUE_CHARS", "MAX_KEY_CHARS"]
+__all__ = ["parse_query_safely", "without", "clean_request_query", "restore_page_query", "short_repr", "MAX_VALUE_CHARS", "MAX_KEY_CHARS"]
 
 #: Longest URL query value read [characters] (numbers, names and lists of the config are short).
 MAX_VALUE_CHARS = 400
@@ -83,6 +83,43 @@ def without(search: str, keys) -> str:
     return "?" + urllib.parse.urlencode(pairs) if pairs else ""
 
 
+def restore_page_query(session_context) -> bool:
+    """Give a session built on its websocket the page's URL (``railnoise serve --procs``).
+
+    With ``--reuse-sessions`` a session is built when its websocket connects: its request is
+    the websocket's (``/app/ws``, no query), while the page's query arguments arrive in the
+    session token (Bokeh's request proxy has them as ``arguments``). Panel builds
+    ``pn.state.location`` from the request's URL, so this rewrites that URL to the page's
+    (``/app?…``) before anything reads it; a session built by its page request is left alone.
+
+    Parameters
+    ----------
+    session_context : bokeh.server.contexts.BokehSessionContext or None
+        The session's context (``pn.state.curdoc.session_context``).
+
+    Returns
+    -------
+    bool
+        Whether the URL was rewritten.
+    """
+    proxy = getattr(session_context, "request", None)
+    request = getattr(proxy, "_request", None)
+    uri = getattr(request, "uri", None)
+    if not isinstance(uri, str):
+        return False
+    path, _, query = uri.partition("?")
+    if not path.endswith("/ws") or query:
+        return False
+    try:
+        arguments = proxy.arguments or {}
+    except Exception:  # noqa: BLE001 (no token arguments: nothing to restore)
+        arguments = {}
+    pairs = [(str(k), v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v))
+             for k, values in arguments.items() for v in (values if isinstance(values, list) else [values])]
+    request.uri = path[:-len("/ws")] + ("?" + urllib.parse.urlencode(pairs) if pairs else "")
+    return True
+
+
 def clean_request_query(session_context) -> dict:
     """Drop the unreadable fields from a server session's request URL, before Panel reads it.
 
@@ -100,6 +137,7 @@ def clean_request_query(session_context) -> dict:
     dict
         ``{key: message}`` of the dropped fields (empty when none, or outside a server).
     """
+    restore_page_query(session_context)
     request = getattr(getattr(session_context, "request", None), "_request", None)
     uri = getattr(request, "uri", None)
     if not isinstance(uri, str) or "?" not in uri:

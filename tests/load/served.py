@@ -19,7 +19,23 @@ from railnoise_app.serving import serve_arguments
 
 ROOT = Path(__file__).resolve().parents[2]
 
-__all__ = ["served_app", "process_cpu", "wait_idle"]
+__all__ = ["served_app", "process_cpu", "wait_idle", "child_pids"]
+
+
+def child_pids(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (Linux ``/proc``)."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as fh:
+                ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == pid:
+            out.append(int(entry))
+    return sorted(out)
 
 
 def process_cpu(pid: int) -> float:
@@ -44,11 +60,12 @@ def wait_idle(pid: int, quiet: float = 0.3, timeout: float = 30.0) -> float:
 
 
 @contextlib.contextmanager
-def served_app(port: int, threads: int = 2, timeout: float = 90.0):
-    """``panel serve`` of the app as ``railnoise serve`` runs it; yields ``(process, url)``."""
+def served_app(port: int, threads: int = 2, timeout: float = 90.0, procs: int = 1):
+    """``panel serve`` of the app as ``railnoise serve`` runs it (``--procs`` = ``procs``);
+    yields ``(process, url)``."""
     cmd = [sys.executable, "-m", "panel", "serve", "railnoise_app/app.py", "--port", str(port),
            "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}", "--liveness",
-           *serve_arguments(threads=threads), "--setup", "railnoise_app/serve_setup.py"]
+           *serve_arguments(threads=threads, procs=procs), "--setup", "railnoise_app/serve_setup.py"]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env=dict(os.environ, PYTHONUNBUFFERED="1"), start_new_session=True)
     try:

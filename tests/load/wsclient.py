@@ -50,17 +50,31 @@ def open_page(url: str, timeout: float = 120.0) -> tuple["WsSession", dict]:
     which the dashboard computes while building the page).
     """
     t0 = time.perf_counter()
-    session_id, _html = get_page(url, timeout)
+    session_id, html = get_page(url, timeout)
+    token = _TOKEN_RE.search(html).group(1)
     t1 = time.perf_counter()
     while True:  # a busy server can exceed bokeh.client's 20 s connect timeout; browsers wait on
         try:
-            sess = WsSession(url, timeout=timeout, session_id=session_id)
+            sess = WsSession(url.split("?", 1)[0], timeout=timeout, session_id=session_id,
+                             token=token)
             break
         except OSError:
             if time.perf_counter() - t0 > timeout:
                 raise
     t2 = time.perf_counter()
     return sess, {"get": t1 - t0, "document": t2 - t0}
+
+
+def _page_token_session(session_id: str, url: str, token: str):
+    """A bokeh.client session that presents ``token`` (the page's) like a browser does."""
+    from bokeh.client.session import ClientSession
+    from bokeh.client.util import websocket_url_for_server_url
+
+    class PageTokenSession(ClientSession):
+        @property
+        def token(self) -> str:
+            return token
+    return PageTokenSession(session_id=session_id, websocket_url=websocket_url_for_server_url(url))
 
 
 class WsSession:
@@ -75,11 +89,17 @@ class WsSession:
     session_id : str, optional
         Connect to this existing session (created by the page GET, :func:`get_page`); by
         default the websocket creates a new session itself (no HTML page).
+    token : str, optional
+        The session token of the page (as a browser presents it; it carries the page request's
+        query arguments, which a session built on its websocket — ``railnoise serve --procs``
+        — is built with); by default bokeh.client's own token for ``session_id``.
     """
 
-    def __init__(self, url: str, timeout: float = 120.0, session_id: str | None = None):
+    def __init__(self, url: str, timeout: float = 120.0, session_id: str | None = None,
+                 token: str | None = None):
         self.url = url
         self.session_id = session_id
+        self.token = token
         self.session = None
         self.error: BaseException | None = None
         self._opened = threading.Event()
@@ -103,7 +123,11 @@ class WsSession:
             from bokeh.document.events import MessageSentEvent
             from bokeh.events import DocumentReady
             from bokeh.models import ColumnDataSource
-            self.session = s = pull_session(session_id=self.session_id, url=self.url)
+            if self.token is None:
+                self.session = s = pull_session(session_id=self.session_id, url=self.url)
+            else:
+                self.session = s = _page_token_session(self.session_id, self.url, self.token)
+                s.pull()
             with contextlib.suppress(AttributeError):  # bokeh.client internals
                 s._connection._socket._socket.protocol.set_nodelay(True)
             handle_patch = s._handle_patch
