@@ -55,6 +55,7 @@ if SERVED or __name__ == "__main__":
     # once per process; without `--setup railnoise_app/serve_setup.py` (which freezes the
     # import-time objects before any session exists) only the thresholds are set here
     configure_gc(freeze=False)
+    local_stylesheets(pn.state.curdoc)  # (sets the document's dist_url before Panel needs it)
     with frozen_models(pn.state.curdoc):  # one walk over the document's models, not one per root
         create_app().servable(title="railnoise")
     # this server's copy of Panel's CSS for the session's stylesheets, now and later (with

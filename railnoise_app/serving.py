@@ -46,7 +46,7 @@ import time
 
 __all__ = ["configure_gc", "prepare_process", "warm_kernels", "GC_THRESHOLDS", "GC_ENV", "gc_pause_logger",
            "WEBSOCKET_MAX_MESSAGE_BYTES", "serve_arguments", "frozen_models", "skip_document_validation",
-           "skip_error_diagnostics", "local_stylesheets"]
+           "skip_error_diagnostics", "local_stylesheets", "keep_local_stylesheets"]
 
 #: The server's limit for one incoming websocket message [bytes] (``panel serve
 #: --websocket-max-message-size``). The largest legitimate message is an accepted upload: a
@@ -136,6 +136,7 @@ def prepare_process() -> bool:
         warm_kernels()
     skip_document_validation()
     skip_error_diagnostics()
+    keep_local_stylesheets()
     from . import bokeh_speedups
     bokeh_speedups.install()
     gc.collect()
@@ -258,6 +259,50 @@ def serve_arguments(threads: int = 2, procs: int = 1) -> list[str]:
     return args
 
 
+def keep_local_stylesheets() -> bool:
+    """A stylesheet this server serves itself is never pointed back at Panel's CDN.
+
+    Panel moves a component stylesheet between its CDN address and the server's copy with
+    ``panel.io.resources.patch_stylesheet(sheet, dist_url)``, called with the document's
+    ``dist_url`` template variable or, where a document lacks it, the CDN. Stylesheet models
+    are shared by all of a document's objects (Panel's per-document cache), so one call for a
+    document without the variable flips a sheet every element of the page uses to the CDN
+    until the next call flips it back: seen in Chromium (a CDN request for ``alerts.css`` on
+    the Pass-by/Listen pages in about one session in six, when the machine is offline an
+    unstyled alert or spinner), and in a trace during every session's build. With the server
+    serving Panel's files itself (the default, not ``--resources cdn``), this wraps
+    ``patch_stylesheet`` (where Panel calls it) so that a local address stays local; every
+    other change passes through. Installed by :func:`prepare_process`; returns whether
+    installed (idempotent; False when Panel's resources come from the CDN).
+    """
+    import panel.reactive as reactive
+    from panel.io import resources
+    if resources.use_cdn():
+        return False
+    original = resources.patch_stylesheet
+    if getattr(original, "_rn_keeps_local", False):
+        return True
+
+    def patch_stylesheet(stylesheet, dist_url):
+        if dist_url == resources.CDN_DIST:
+            try:
+                url = stylesheet.url
+            except Exception:  # noqa: BLE001 (Panel's own handles an unset url)
+                url = None
+            if isinstance(url, str) and not url.startswith(("http:", "https:")) \
+                    and resources.LOCAL_DIST in url:
+                return None  # served here: stays here
+        return original(stylesheet, dist_url)
+
+    patch_stylesheet._rn_keeps_local = True
+    patch_stylesheet.__wrapped__ = original
+    patch_stylesheet.__doc__ = original.__doc__
+    resources.patch_stylesheet = patch_stylesheet
+    if getattr(reactive, "patch_stylesheet", None) is original:
+        reactive.patch_stylesheet = patch_stylesheet
+    return True
+
+
 def local_stylesheets(doc) -> int:
     """Point the document's component stylesheets at this server's copy of Panel's CSS.
 
@@ -269,17 +314,16 @@ def local_stylesheets(doc) -> int:
     reachable offline: unstyled buttons, cards and alerts), nor would those Panel adds later
     (a loading spinner's: Panel patches them with the document's ``dist_url`` template
     variable, which a page render sets; so does this). Idempotent (a page rendered from this
-    document afterwards changes nothing). ``app.py`` calls it for every served session (without
-    ``--procs`` it only does earlier what the page render does). Known gap: Panel still
-    sometimes hands out a loading spinner's or an alert's stylesheet with its CDN address later
-    (seen in Chromium on the Listen page after visiting every page, in about one of six
-    sessions, with and without ``--procs``, before and after this; cause not found): that
-    element is then unstyled on an offline machine.
+    document afterwards changes nothing). ``app.py`` calls it for every served session, before
+    the build (so Panel patches the new stylesheets with the local address as it makes them)
+    and after it (without ``--procs`` the page render then finds nothing left to do); Panel's
+    own calls with the CDN address for a local sheet are stopped by
+    :func:`keep_local_stylesheets`.
 
     Parameters
     ----------
     doc : bokeh.document.Document or None
-        The session's document, after the app was built in it.
+        The session's document (before the app is built in it: only ``dist_url`` is set).
 
     Returns
     -------

@@ -263,3 +263,32 @@ def test_local_stylesheets_points_component_css_at_this_server():
         serving.local_stylesheets(doc)
         assert doc._template_variables["dist_url"] == LOCAL_DIST  # (for stylesheets added later)
     assert sheet.url == first
+
+
+def test_keep_local_stylesheets_never_points_a_local_sheet_at_the_cdn(monkeypatch):
+    """A stylesheet the server serves itself stays local when Panel patches it for a document
+    without ``dist_url`` (the CDN); CDN addresses are still made local, as by Panel."""
+    import panel.reactive as reactive
+    from bokeh.models import ImportedStyleSheet
+    from panel.io import resources
+    monkeypatch.setattr(resources, "patch_stylesheet", resources.patch_stylesheet)
+    monkeypatch.setattr(reactive, "patch_stylesheet", reactive.patch_stylesheet)
+    original = resources.patch_stylesheet
+    while getattr(original, "_rn_keeps_local", False):  # (prepare_process may have run)
+        original = original.__wrapped__
+    resources.patch_stylesheet = reactive.patch_stylesheet = original
+    local = ImportedStyleSheet(url=resources.LOCAL_DIST + "css/alerts.css")
+    original(local, resources.CDN_DIST)  # Panel's own: flipped to the CDN
+    assert local.url.startswith(resources.CDN_DIST)
+    assert serving.keep_local_stylesheets() and serving.keep_local_stylesheets()  # idempotent
+    assert reactive.patch_stylesheet is resources.patch_stylesheet
+    assert resources.patch_stylesheet.__wrapped__ is original
+    sheet = ImportedStyleSheet(url=resources.LOCAL_DIST + "css/alerts.css")
+    resources.patch_stylesheet(sheet, resources.CDN_DIST)
+    assert sheet.url == resources.LOCAL_DIST + "css/alerts.css"  # stays local
+    cdn = ImportedStyleSheet(url=resources.CDN_DIST + "css/button.css")
+    resources.patch_stylesheet(cdn, resources.LOCAL_DIST)
+    assert cdn.url.startswith(resources.LOCAL_DIST + "css/button.css")  # still made local
+    rel = ImportedStyleSheet(url="./" + resources.LOCAL_DIST + "css/card.css")
+    resources.patch_stylesheet(rel, resources.CDN_DIST)
+    assert rel.url == "./" + resources.LOCAL_DIST + "css/card.css"

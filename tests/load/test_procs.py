@@ -27,6 +27,9 @@ pytestmark = pytest.mark.slow
 PROCS = 2
 #: sessions opened at once (enough that both processes take some)
 BURST = 10
+#: every page in turn: a CDN stylesheet request appeared on the Pass-by/Listen pages in about one
+#: session in six before ``serving.keep_local_stylesheets``
+ALL_TABS = ("Interaction", "Noise", "Speed study", "Wheel", "Pass-by", "Listen", "Receptance")
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +101,8 @@ def served_one():
 @pytest.mark.browser
 @pytest.mark.parametrize("server", ["served", "served_one"])
 def test_page_in_chromium_has_its_template_and_local_resources(server, request, chromium):
-    """Also with one process (the same checks of the page as served without ``--procs``)."""
+    """Also with one process (the same checks of the page as served without ``--procs``); every
+    page is shown once (no stylesheet may be requested from the CDN on any)."""
     _, url = request.getfixturevalue(server)
     for query in ("", "?simulation.speed=44&view.tab=1"):
         context = chromium.new_context(viewport={"width": 1440, "height": 900})
@@ -113,7 +117,7 @@ def test_page_in_chromium_has_its_template_and_local_resources(server, request, 
             page.goto(url + query)
             page.wait_for_selector("#header", timeout=60000)  # the template's header
             page.wait_for_selector("canvas", timeout=60000)  # the session's figures (shadow DOM)
-            for tab in ("Noise", "Interaction" if query else "Receptance"):  # pages built later
+            for tab in (ALL_TABS if not query else ("Noise", "Interaction")):  # built later
                 page.locator(".bk-tab", has_text=tab).first.click()
                 page.wait_for_timeout(2000)
             page.wait_for_load_state("networkidle", timeout=60000)
