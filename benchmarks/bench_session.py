@@ -94,6 +94,7 @@ def serve_command(port: int, threads: int, setup: str, extra=(), procs: int = 1)
     """The ``panel serve`` command of ``railnoise serve [--procs N]`` on loopback, with ``setup``."""
     try:
         from railnoise_app.serving import serve_arguments
+        # (procs only when asked: a checkout from before --procs has serve_arguments(threads))
         flags = serve_arguments(threads=threads, procs=procs) if procs > 1 else serve_arguments(threads=threads)
     except ImportError:  # an older tree: the flags railnoise serve used then
         flags = ["--num-threads", str(threads), "--check-unused-sessions", "10000",

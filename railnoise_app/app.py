@@ -14,6 +14,7 @@ import panel as pn
 
 from railnoise_app.dashboard import Dashboard
 from railnoise_app.serving import configure_gc, frozen_models, local_stylesheets
+from railnoise_app.views.urlquery import restore_page_query
 
 __all__ = ["Dashboard", "create_app"]
 
@@ -55,9 +56,13 @@ if SERVED or __name__ == "__main__":
     # once per process; without `--setup railnoise_app/serve_setup.py` (which freezes the
     # import-time objects before any session exists) only the thresholds are set here
     configure_gc(freeze=False)
-    local_stylesheets(pn.state.curdoc)  # (sets the document's dist_url before Panel needs it)
-    with frozen_models(pn.state.curdoc):  # one walk over the document's models, not one per root
+    doc = pn.state.curdoc
+    # a session built on its websocket (railnoise serve --procs) gets its page's URL, and every
+    # session this server's copy of Panel's CSS: before the build (the document's dist_url,
+    # which Panel patches new stylesheets with) and after it (those made before Panel read it;
+    # with --procs no page is rendered from this document, which is where Panel would do it)
+    restore_page_query(doc.session_context if doc is not None else None)
+    local_stylesheets(doc)
+    with frozen_models(doc):  # one walk over the document's models, not one per root
         create_app().servable(title="railnoise")
-    # this server's copy of Panel's CSS for the session's stylesheets, now and later (with
-    # --procs no page is rendered from this document, which is where Panel would set them)
-    local_stylesheets(pn.state.curdoc)
+    local_stylesheets(doc)

@@ -249,10 +249,11 @@ def serve_arguments(threads: int = 2, procs: int = 1) -> list[str]:
         10 s; ``--warm`` (app.py runs once at start-up, so the first student does not pay the
         imports) or the processes; the websocket message limit (``WEBSOCKET_MAX_MESSAGE_BYTES``).
     """
-    if int(procs) < 1:
+    procs = int(procs)
+    if procs < 1:
         raise ValueError(f"serve procs must be at least 1, got {procs}")
     args = ["--check-unused-sessions", "10000", "--unused-session-lifetime", "60000",
-            *(["--warm"] if procs == 1 else ["--num-procs", str(int(procs)), "--reuse-sessions"]),
+            *(["--warm"] if procs == 1 else ["--num-procs", str(procs), "--reuse-sessions"]),
             "--websocket-max-message-size", str(WEBSOCKET_MAX_MESSAGE_BYTES)]
     if threads:
         args = ["--num-threads", str(threads), *args]

@@ -83,6 +83,15 @@ def without(search: str, keys) -> str:
     return "?" + urllib.parse.urlencode(pairs) if pairs else ""
 
 
+def _request_uri(session_context):
+    """``(request proxy, Tornado request, its uri)`` of a server session; ``uri`` is None
+    outside one (or when the request has no string uri)."""
+    proxy = getattr(session_context, "request", None)
+    request = getattr(proxy, "_request", None)
+    uri = getattr(request, "uri", None)
+    return proxy, request, uri if isinstance(uri, str) else None
+
+
 def restore_page_query(session_context) -> bool:
     """Give a session built on its websocket the page's URL (``railnoise serve --procs``).
 
@@ -90,7 +99,8 @@ def restore_page_query(session_context) -> bool:
     the websocket's (``/app/ws``, no query), while the page's query arguments arrive in the
     session token (Bokeh's request proxy has them as ``arguments``). Panel builds
     ``pn.state.location`` from the request's URL, so this rewrites that URL to the page's
-    (``/app?…``) before anything reads it; a session built by its page request is left alone.
+    (``/app?…``) before anything reads it (``app.py`` calls it first, for every served
+    session); a session built by its page request is left alone.
 
     Parameters
     ----------
@@ -102,10 +112,8 @@ def restore_page_query(session_context) -> bool:
     bool
         Whether the URL was rewritten.
     """
-    proxy = getattr(session_context, "request", None)
-    request = getattr(proxy, "_request", None)
-    uri = getattr(request, "uri", None)
-    if not isinstance(uri, str):
+    proxy, request, uri = _request_uri(session_context)
+    if uri is None:
         return False
     path, _, query = uri.partition("?")
     if not path.endswith("/ws") or query:
@@ -137,10 +145,8 @@ def clean_request_query(session_context) -> dict:
     dict
         ``{key: message}`` of the dropped fields (empty when none, or outside a server).
     """
-    restore_page_query(session_context)
-    request = getattr(getattr(session_context, "request", None), "_request", None)
-    uri = getattr(request, "uri", None)
-    if not isinstance(uri, str) or "?" not in uri:
+    _, request, uri = _request_uri(session_context)
+    if uri is None or "?" not in uri:
         return {}
     path, _, query = uri.partition("?")
     _, problems = parse_query_safely(query)
