@@ -8,6 +8,9 @@ PORT ?= 5006
 ADDRESS ?= 127.0.0.1
 ## server processes (make serve PROCS=2: a class on a 2-core machine; see the README)
 PROCS ?= 1
+## sessions built ahead while the server is idle (make serve POOL=30: a class arriving at once;
+## ≈ 3.5 MB each; one process only, so not with PROCS; see the README)
+POOL ?= 0
 
 .PHONY: serve test test-fast install install-test browser-deps bench clean
 
@@ -26,7 +29,7 @@ install-test: $(BIN)/python
 ## its own place with 2 worker threads, allowing the websocket from localhost, 127.0.0.1 and
 ## $(ADDRESS):$(PORT) (any host name for 0.0.0.0)
 serve: install
-	@$(BIN)/railnoise serve --address $(ADDRESS) --port $(PORT) --threads 2 --procs $(PROCS)
+	@$(BIN)/railnoise serve --address $(ADDRESS) --port $(PORT) --threads 2 --procs $(PROCS) --pool $(POOL)
 
 ## Chromium for the browser tests comes from Debian (Playwright cannot download browsers here)
 browser-deps:

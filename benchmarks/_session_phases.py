@@ -30,6 +30,12 @@ import time
 from railnoise_app.serving import prepare_process
 
 prepare_process()
+try:  # as serve_setup.py: RAILNOISE_SESSION_POOL=N (bench_session.py --pool N)
+    from railnoise_app.session_pool import install, pool_size_from_env
+except ImportError:  # a checkout from before the pool
+    pass
+else:
+    install(pool_size_from_env())
 
 _depth = threading.local()
 

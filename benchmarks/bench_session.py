@@ -23,12 +23,18 @@ a browser (the server builds the session's document then) and opens that session
 ``--reuse-sessions``: the page comes from a kept session, each session's document is built
 when its websocket connects); CPU and memory are then summed over the processes.
 
+``--pool N`` starts it as ``railnoise serve --pool N`` does (``railnoise_app.session_pool``: N
+sessions built while the server is idle answer the plain page requests). The pool refills only
+after :data:`POOL_QUIET_S` without a page request here (1 s when served), and every measurement
+starts with the pool full and ends before a refill begins, so the CPU columns are what a
+session costs when it arrives; the builds done ahead are reported on their own line.
+
 No session is closed before the end (a closed session's later expiry, with the full garbage
 collection Bokeh runs then, would fall into another measurement). Medians are printed. CPU time is robust on a shared machine; wall times are not (they include
 waiting for a core): the machine's load average is printed with them.
 
 Usage: ``.venv/bin/python benchmarks/bench_session.py [--sessions 8] [--open 30] [--repeat 5]
-[--threads 2] [--procs 1] [--serve-arg=--flag ...]``
+[--threads 2] [--procs 1] [--pool 0] [--serve-arg=--flag ...]``
 """
 from __future__ import annotations
 
@@ -50,6 +56,8 @@ sys.path.insert(1, str(ROOT))
 from _util import machine, table  # noqa: E402
 
 PHASE_TAG = "RAILNOISE_PHASE "
+#: ``--pool``: the pool's quiet spell before a refill [s] (longer than a measurement)
+POOL_QUIET_S = 4.0
 #: phases in table order: (name in the log, label, nested in ``app``)
 PHASES = [("app", "app.py: whole document build", False),
           ("dashboard", "  Dashboard()", True),
@@ -108,10 +116,12 @@ class PhaseServer:
     """``panel serve`` in a subprocess, collecting its ``RAILNOISE_PHASE`` lines."""
 
     def __init__(self, port: int, threads: int = 2, setup: str = "benchmarks/_session_phases.py",
-                 extra=(), procs: int = 1):
+                 extra=(), procs: int = 1, pool: int = 0):
         self.port = port
         self.url = f"http://127.0.0.1:{port}/app"
-        env = dict(os.environ, PYTHONUNBUFFERED="1")
+        self.pool = pool
+        env = dict(os.environ, PYTHONUNBUFFERED="1", RAILNOISE_SESSION_POOL=str(pool),
+                   RAILNOISE_SESSION_POOL_QUIET_S=str(POOL_QUIET_S))
         self.proc = subprocess.Popen(serve_command(port, threads, setup, extra, procs), cwd=ROOT, env=env,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                                      start_new_session=True)
@@ -156,6 +166,10 @@ class PhaseServer:
         """Resident memory of the server [MB], worker processes included."""
         return sum(rss_mb(pid) for pid in process_tree(self.proc.pid))
 
+    def wait_pool(self, timeout: float = 600.0) -> float:
+        """With a pool: wait until it is full again (no CPU for longer than the quiet spell)."""
+        return self.wait_idle(quiet=POOL_QUIET_S + 1.0, timeout=timeout) if self.pool else self.cpu()
+
     def wait_idle(self, quiet: float = 0.3, timeout: float = 20.0) -> float:
         """Wait until the server used no CPU for ``quiet`` s; returns its CPU time then."""
         deadline = time.monotonic() + timeout
@@ -180,6 +194,11 @@ class PhaseServer:
                     acc[1] += rec["wall"]
         return out
 
+    def handed_out(self) -> int:
+        """Sessions the pool handed out so far (its log lines)."""
+        with self._lock:
+            return sum("session pool: a session handed out" in line for line in self.log)
+
     def stop(self):
         self.proc.terminate()
         try:
@@ -196,6 +215,7 @@ def new_session(server: PhaseServer):
     (wall s), ``phases`` (per phase [cpu, wall]), ``plotted`` (the document had plot data).
     """
     from tests.load.wsclient import open_page
+    server.wait_pool()
     server.wait_idle()
     c0, t0 = server.cpu(), time.perf_counter()
     sess, wall = open_page(server.url)
@@ -209,13 +229,19 @@ def new_session(server: PhaseServer):
 def burst(server: PhaseServer, n: int):
     """Open ``n`` sessions at once; returns (sessions, wall until all loaded, CPU per session)."""
     from tests.load.wsclient import open_page
+    server.wait_pool()
     server.wait_idle()
     c0, t0 = server.cpu(), time.perf_counter()
     with ThreadPoolExecutor(max_workers=n) as pool:
         opened = list(pool.map(lambda _: open_page(server.url), range(n)))
     t_all = time.perf_counter() - t0
-    c1 = server.wait_idle()
-    return [s for s, _ in opened], t_all, (c1 - c0) / n, [w["document"] for _, w in opened]
+    # with a pool: the CPU until every document was received (the refill that follows, once
+    # the server is idle, is the builds reported apart)
+    c1 = server.cpu() if server.pool else server.wait_idle()
+    # (the pool refills as soon as the server is idle, which it may be while the clients are
+    # still reading their documents: those builds are not what the arrivals cost)
+    ahead = server.phases_between(t0, time.perf_counter()).get("app", [0.0])[0] if server.pool else 0.0
+    return [s for s, _ in opened], t_all, (c1 - c0 - ahead) / n, [w["document"] for _, w in opened]
 
 
 def med(values):
@@ -236,11 +262,17 @@ def main(argv=None) -> int:
     ap.add_argument("--procs", type=int, default=1,
                     help="server processes (railnoise serve --procs: --num-procs with "
                          "--reuse-sessions); CPU and memory are summed over them")
+    ap.add_argument("--pool", type=int, default=0,
+                    help="sessions built ahead (railnoise serve --pool); measurements start with "
+                         "the pool full")
     ap.add_argument("--serve-arg", action="append", default=[], help="extra panel serve argument")
     ap.add_argument("--json", action="store_true", help="also print the results as one JSON line")
     args = ap.parse_args(argv)
 
-    server = PhaseServer(free_port(), threads=args.threads, extra=args.serve_arg, procs=args.procs)
+    if args.pool and args.procs > 1:
+        raise SystemExit("--pool needs one server process (as railnoise serve)")
+    server = PhaseServer(free_port(), threads=args.threads, extra=args.serve_arg, procs=args.procs,
+                         pool=args.pool)
     sessions = []
     try:
         server.wait_ready()
@@ -271,6 +303,8 @@ def main(argv=None) -> int:
     print(f"New dashboard session ({machine()}; load average {load[0]:.1f} {load[1]:.1f}); "
           f"`panel serve` with --num-threads {args.threads}"
           + (f", {args.procs} processes (railnoise serve --procs {args.procs})" if args.procs > 1 else "")
+          + (f", a pool of {args.pool} sessions built ahead (railnoise serve --pool {args.pool})"
+             if args.pool else "")
           + ", browser-less clients "
           f"(GET page + websocket). Medians over {len(seq)} sessions, one at a time.\n")
     rows = []
@@ -286,7 +320,15 @@ def main(argv=None) -> int:
                  fmt(med([r["document"] for r in seq]))])
     table(rows, ["phase", "CPU [s]", "wall [s]"])
     print("\n(phases: thread CPU of the timed step; total: the process's CPU from the GET until idle; "
-          "total wall: GET → document received)\n")
+          "total wall: GET → document received)")
+    if args.pool:
+        ahead = [rec["cpu"] for _, rec in server.phases if rec["phase"] == "app"]
+        total_opened = 1 + len(seq) + args.open + len(loaded)
+        print(f"\nWith the pool, {server.handed_out()} of the {total_opened} sessions opened came from "
+              f"it; their documents were built ahead, while the server was idle: {len(ahead)} "
+              f"builds, median {fmt(med(ahead))} s CPU each (app.py), not in the CPU columns "
+              "(what a session costs when it arrives).")
+    print()
     rows2 = [["0 (one at a time)", len(seq), fmt(med([r["get"] for r in seq]), 2),
               fmt(med([r["document"] for r in seq]), 2), fmt(max(r["document"] for r in seq), 2),
               fmt(total), all(r["plotted"] for r in seq)]]
@@ -302,6 +344,8 @@ def main(argv=None) -> int:
     if args.open:
         n_open = args.open + len(loaded)  # opened after the first RSS reading
         summed = " (summed over the processes: pages they share are counted in each)" if args.procs > 1 else ""
+        if args.pool:
+            summed = f" (the pool's {args.pool} kept sessions are in both readings)"
         print(f"\nServer memory{summed}: {rss0:.0f} MB before the {args.open} sessions, {rss1:.0f} MB with "
               f"{n_open} open ({(rss1 - rss0) / n_open:.1f} MB per session).")
     print("\nTarget (issue 15): first page ≤ 2 s with 30 open sessions; ≤ 0.15 s server CPU per new session.")

@@ -282,12 +282,17 @@ def cmd_serve(args) -> int:
     from pathlib import Path
 
     from .serving import serve_arguments
+    from .session_pool import ENV as POOL_ENV, MAX_SIZE as POOL_MAX
     if not 0 < args.port < 65536:
         raise CLIError(f"--port must be between 1 and 65535, got {args.port}")
     if not 1 <= args.procs <= 64:
         raise CLIError(f"--procs must be between 1 and 64, got {args.procs}")
     if args.threads < 0:
         raise CLIError(f"--threads must be 0 or more, got {args.threads}")
+    if not 0 <= args.pool <= POOL_MAX:
+        raise CLIError(f"--pool must be between 0 and {POOL_MAX} sessions, got {args.pool}")
+    if args.pool and args.procs > 1:
+        raise CLIError("--pool needs one server process: use --pool or --procs, not both")
     port, address = args.port, args.address.strip()
     if not address:
         raise CLIError("--address must not be empty (use 0.0.0.0 for every network interface)")
@@ -312,12 +317,17 @@ def cmd_serve(args) -> int:
         cmd += ["--allow-websocket-origin", origin]
     if args.show:
         cmd.append("--show")
+    env = dict(os.environ, **{POOL_ENV: str(args.pool)})
     print(f"railnoise dashboard: open {url}{note}", flush=True)
+    if args.pool:
+        print(f"railnoise dashboard: building {args.pool} session(s) ahead once the server runs "
+              "(about half a second of CPU each, ≈ 3.5 MB each); pages of the plain address "
+              "get one of them", flush=True)
     sys.stderr.flush()
     if os.name == "nt":  # pragma: no cover - no exec that keeps the process on Windows
         import subprocess
-        return subprocess.call(cmd)
-    os.execv(sys.executable, cmd)
+        return subprocess.call(cmd, env=env)
+    os.execve(sys.executable, cmd, env)
     return 0  # pragma: no cover - not reached
 
 
@@ -443,7 +453,9 @@ def build_parser() -> argparse.ArgumentParser:
                      ("railnoise serve", "railnoise serve --address 0.0.0.0 --port 5006   (a class "
                                          "on the network)",
                       "railnoise serve --address 0.0.0.0 --procs 2   (two processes: a class "
-                      "arriving at once waits half as long)"))
+                      "arriving at once waits half as long)",
+                      "railnoise serve --address 0.0.0.0 --pool 30   (30 sessions built ahead "
+                      "while idle: a class gets its pages at once)"))
     sv.add_argument("--port", type=int, default=5006, help="port (default 5006)")
     sv.add_argument("--address", default="127.0.0.1",
                     help="address to listen on (default 127.0.0.1: this machine only; "
@@ -453,6 +465,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="server processes sharing the port (default 1; a class arriving at "
                          "once on a 2-core machine: 2). Each page is answered from a kept "
                          "session and the app is built when its websocket connects")
+    sv.add_argument("--pool", type=int, default=0, metavar="N",
+                    help="keep N sessions built while the server is idle and answer page "
+                         "requests for the plain app URL with them (default 0: none; a class: "
+                         "about its size; ≈ 3.5 MB each; one process only, not with --procs)")
     sv.add_argument("--show", action="store_true", help="open a browser")
     sv.set_defaults(func=cmd_serve)
 

@@ -24,17 +24,23 @@ class _Exec(Exception):
 @pytest.fixture
 def exec_args(monkeypatch):
     """Run ``cli.main(["serve", ...])`` up to the exec and return (argv, printed line)."""
-    def fake_execv(path, argv):
-        raise _Exec(path, argv)
+    def fake_execve(path, argv, env):
+        raise _Exec(path, argv, env)
 
-    monkeypatch.setattr(os, "execv", fake_execv)
+    def no_execv(*args):  # the command must pass its environment (the pool size)
+        raise AssertionError("railnoise serve used os.execv")
 
-    def run(capsys, *argv):
+    monkeypatch.setattr(os, "execve", fake_execve)
+    monkeypatch.setattr(os, "execv", no_execv)
+
+    def run(capsys, *argv, env=None):
         with pytest.raises(_Exec) as exc:
             cli.main(["serve", *argv])
-        path, cmd = exc.value.args
+        path, cmd, environ = exc.value.args
         assert path == sys.executable and cmd[0] == sys.executable
         assert cmd[1:4] == ["-m", "panel", "serve"]
+        if env is not None:
+            env.update(environ)
         return cmd, capsys.readouterr().out.strip()
 
     return run
@@ -74,6 +80,28 @@ def test_every_interface_accepts_any_host_name(exec_args, capsys):
 def test_bad_port_is_a_one_line_error(capsys):
     assert cli.main(["serve", "--port", "70000"]) == 2
     assert "--port must be between 1 and 65535" in capsys.readouterr().err
+
+
+def test_pool_reaches_the_server_through_its_environment(exec_args, capsys):
+    from railnoise_app.session_pool import ENV
+    env = {}
+    _, out = exec_args(capsys, "--pool", "30", env=env)
+    assert env[ENV] == "30" and env["PATH"] == os.environ["PATH"]  # (the rest passed on)
+    assert out.splitlines()[1].startswith("railnoise dashboard: building 30 session(s) ahead")
+    env.clear()
+    exec_args(capsys, env=env)
+    assert env[ENV] == "0"  # no pool by default, also when the caller's environment has one
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--pool", "-1"], "--pool must be between 0 and 200 sessions, got -1"),
+    (["--pool", "201"], "--pool must be between 0 and 200 sessions, got 201"),
+    (["--pool", "4", "--procs", "2"], "--pool needs one server process"),
+])
+def test_bad_pool_is_a_one_line_error(argv, message, capsys):
+    assert cli.main(["serve", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
 
 
 # --------------------------------------------------------------------------------------------

@@ -60,14 +60,20 @@ def wait_idle(pid: int, quiet: float = 0.3, timeout: float = 30.0) -> float:
 
 
 @contextlib.contextmanager
-def served_app(port: int, threads: int = 2, timeout: float = 90.0, procs: int = 1):
-    """``panel serve`` of the app as ``railnoise serve`` runs it (``--procs`` = ``procs``);
-    yields ``(process, url)``."""
+def served_app(port: int, threads: int = 2, timeout: float = 90.0, procs: int = 1,
+               pool: int = 0, stderr=None, env=None):
+    """``panel serve`` of the app as ``railnoise serve`` runs it (``--procs`` = ``procs``,
+    ``--pool`` = ``pool``); yields ``(process, url)``. ``stderr``: a file for the server's log
+    (default: discarded); ``env``: more environment variables for the server."""
     cmd = [sys.executable, "-m", "panel", "serve", "railnoise_app/app.py", "--port", str(port),
            "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}", "--liveness",
            *serve_arguments(threads=threads, procs=procs), "--setup", "railnoise_app/serve_setup.py"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            env=dict(os.environ, PYTHONUNBUFFERED="1"), start_new_session=True)
+    from railnoise_app.session_pool import ENV as POOL_ENV
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL if stderr is None else stderr,
+                            env=dict(os.environ, PYTHONUNBUFFERED="1", **{POOL_ENV: str(pool)},
+                                     **(env or {})),
+                            start_new_session=True)
     try:
         deadline = time.monotonic() + timeout
         while True:

@@ -13,11 +13,11 @@ no resource comes from elsewhere and nothing is logged as an error.
 from __future__ import annotations
 
 import time
-import urllib.parse
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
+from tests.load.pagecheck import check_pages_in_chromium
 from tests.load.served import child_pids, process_cpu, served_app
 from tests.load.wsclient import open_page
 from tests.ui.conftest import free_port
@@ -27,9 +27,6 @@ pytestmark = pytest.mark.slow
 PROCS = 2
 #: sessions opened at once (enough that both processes take some)
 BURST = 10
-#: every page in turn: a CDN stylesheet request appeared on the Pass-by/Listen pages in about one
-#: session in six before ``serving.keep_local_stylesheets``
-ALL_TABS = ("Interaction", "Noise", "Speed study", "Wheel", "Pass-by", "Listen", "Receptance")
 
 
 @pytest.fixture(scope="module")
@@ -104,40 +101,4 @@ def test_page_in_chromium_has_its_template_and_local_resources(server, request, 
     """Also with one process (the same checks of the page as served without ``--procs``); every
     page is shown once (no stylesheet may be requested from the CDN on any)."""
     _, url = request.getfixturevalue(server)
-    for query in ("", "?simulation.speed=44&view.tab=1"):
-        context = chromium.new_context(viewport={"width": 1440, "height": 900})
-        page = context.new_page()
-        errors, failed, foreign = [], [], []
-        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-        page.on("requestfailed", lambda r: failed.append(r.url))
-        origin = url.rsplit("/", 1)[0]
-        page.on("request", lambda r: foreign.append(r.url)
-                if not r.url.startswith((origin, f"blob:{origin}", "data:")) else None)
-        try:
-            page.goto(url + query)
-            page.wait_for_selector("#header", timeout=60000)  # the template's header
-            page.wait_for_selector("canvas", timeout=60000)  # the session's figures (shadow DOM)
-            for tab in (ALL_TABS if not query else ("Noise", "Interaction")):  # built later
-                page.locator(".bk-tab", has_text=tab).first.click()
-                page.wait_for_timeout(2000)
-            page.wait_for_load_state("networkidle", timeout=60000)
-            page.wait_for_timeout(1000)
-            assert "railnoise" in page.locator("#header").inner_text()
-            if not query:  # the session works: a slider step reaches it, the link follows
-                history = page.evaluate("() => window.history.length")
-                handle = page.locator(".bk-input-group", has=page.locator(
-                    ".bk-slider-title", has_text="Pad stiffness")).locator("[role=slider]").first
-                handle.focus()
-                handle.press("ArrowRight")
-                page.wait_for_function(
-                    "() => window.location.search.includes('support.pad_stiffness=')", timeout=30000)
-                link = dict(urllib.parse.parse_qsl(urllib.parse.urlsplit(page.url).query))
-                assert float(link["support.pad_stiffness"]) == 360e6, link
-                assert page.evaluate("() => window.history.length") == history  # replaceState
-            else:
-                assert "simulation.speed=44" in page.url
-                speed = page.locator(".bk-slider-title", has_text="Speed").first.inner_text()
-                assert "44" in speed, speed
-            assert failed == [] and foreign == [] and errors == [], (failed, foreign, errors)
-        finally:
-            context.close()
+    check_pages_in_chromium(chromium, url)

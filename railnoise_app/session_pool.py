@@ -1,0 +1,415 @@
+"""Sessions built ahead of time: a page request without a query gets a ready session.
+
+A new session's document costs the server ≈ 0.3 s of CPU to build (``benchmarks/
+bench_session_build.py``), and a class opening the app at once queues for it. With a pool
+(``railnoise serve --pool N``, ``make serve POOL=N``, or ``RAILNOISE_SESSION_POOL=N`` for
+``panel serve --setup railnoise_app/serve_setup.py``) the server keeps up to N sessions built
+while it is idle — no page requested for :data:`QUIET_S` — and answers a page request for the
+plain app URL (no query: not a short link, not ``?theme=dark``) with one of them: the request
+then costs the HTML page and, when the websocket connects, the document's serialisation. The
+pool fills as soon as the server runs and refills one session at a time while the server is
+idle: no page request for :data:`QUIET_S`, every session handed out connected (its page has
+loaded), and less than :data:`BUSY_SHARE` of a core used by other work. The CPU a session
+costs in all is unchanged — most of it is spent before the student arrives.
+
+What a handed-out session gets from its real request: a fresh session token carrying the
+request's headers, cookies and query (the pooled one was signed without them and may have
+expired: Bokeh's tokens live :data:`bokeh.settings` ``session_token_expiration``, 300 s by
+default), and the request itself as its session context's request (``pn.state.headers``,
+``pn.state.cookies``). Nothing of any real request goes into a pooled session's build: it sees
+a bare GET of the app's path. A pooled session is kept from expiring until handed out; after that Bokeh's
+unused-session lifetime counts from the handout. Not used with several processes (a page and
+its websocket may reach different ones) nor with authentication (a pooled session has no
+owner): :func:`install` refuses those.
+
+Costs: memory (≈ 3.5 MB per kept session, ``bench_session.py``), and while the pool refills the
+event loop is busy for one session's build at a time (≈ 0.3 s, then at least
+:data:`MIN_WINDOW_S` free): an interaction arriving during a build waits for it.
+"""
+from __future__ import annotations
+
+import asyncio
+import collections
+import logging
+import os
+import time
+
+__all__ = ["ENV", "QUIET_ENV", "QUIET_S", "MAX_SIZE", "SessionPool", "install", "installed", "pool",
+           "pool_size_from_env", "quiet_from_env", "uninstall"]
+
+log = logging.getLogger(__name__)
+
+#: environment variable read by :func:`railnoise_app.serving.prepare_process`: sessions to keep
+ENV = "RAILNOISE_SESSION_POOL"
+#: the pool refills only after this long without a page request [s]
+QUIET_S = 1.0
+#: environment variable overriding :data:`QUIET_S` (benchmarks: a refill kept out of a measurement)
+QUIET_ENV = "RAILNOISE_SESSION_POOL_QUIET_S"
+#: the pool refills only while the server's other work used less than this share of one core,
+#: measured over the last window of at least :data:`MIN_WINDOW_S` (sessions loading, students'
+#: slider moves, computations: a refill would block the event loop for a build, ≈ 0.3 s)
+BUSY_SHARE = 0.2
+#: shortest window the server's load is measured over before a build [s] (also the least gap
+#: between two builds, in which other work gets the event loop)
+MIN_WINDOW_S = 0.2
+#: a handed-out session whose websocket has not connected within this long is not waited for [s]
+CONNECT_GRACE_S = 30.0
+#: most sessions a pool may keep (memory: ≈ 3.5 MB each)
+MAX_SIZE = 200
+
+_POOL: SessionPool | None = None
+
+
+def quiet_from_env(environ=os.environ) -> float:
+    """The quiet spell asked for by :data:`QUIET_ENV` [s] (default :data:`QUIET_S`).
+
+    Raises
+    ------
+    ValueError
+        Not a number between 0 and 3600 s.
+    """
+    raw = environ.get(QUIET_ENV, "").strip()
+    if not raw:
+        return QUIET_S
+    try:
+        quiet = float(raw)
+    except ValueError:
+        raise ValueError(f"{QUIET_ENV} must be a number of seconds, got {raw!r}") from None
+    if not 0.0 <= quiet <= 3600.0:
+        raise ValueError(f"{QUIET_ENV} must be between 0 and 3600 s, got {quiet}")
+    return quiet
+
+
+def pool_size_from_env(environ=os.environ) -> int:
+    """The pool size asked for by :data:`ENV` (0: no pool).
+
+    Raises
+    ------
+    ValueError
+        The value is not a whole number between 0 and :data:`MAX_SIZE`.
+    """
+    raw = environ.get(ENV, "").strip()
+    if not raw:
+        return 0
+    try:
+        size = int(raw)
+    except ValueError:
+        raise ValueError(f"{ENV} must be a whole number of sessions, got {raw!r}") from None
+    if not 0 <= size <= MAX_SIZE:
+        raise ValueError(f"{ENV} must be between 0 and {MAX_SIZE} sessions, got {size}")
+    return size
+
+
+class SessionPool:
+    """Up to ``size`` sessions of one app built ahead of time (see the module's text).
+
+    Parameters
+    ----------
+    size : int
+        Sessions to keep ready (1 … :data:`MAX_SIZE`).
+    quiet_s : float
+        Refill only after this long without a page request [s].
+    """
+
+    def __init__(self, size: int, quiet_s: float = QUIET_S):
+        if not 1 <= int(size) <= MAX_SIZE:
+            raise ValueError(f"session pool size must be between 1 and {MAX_SIZE}, got {size}")
+        self.size = int(size)
+        self.quiet_s = float(quiet_s)
+        self._ready: collections.deque = collections.deque()
+        self._app = self._context = self._path = self._template = None
+        self._last_request = 0.0
+        self._mark = (time.monotonic(), time.process_time(), 0.0)  # (wall, process CPU, own CPU)
+        self._own_cpu = 0.0  # CPU of this pool's builds [s]
+        self._handed: collections.deque = collections.deque()  # (session, monotonic time)
+        self._scheduled = False
+        self._filling = False
+        #: counters: sessions built for the pool, handed out, requests answered without one
+        self.built = self.handed_out = self.missed = 0
+
+    # -- what a page request does ----------------------------------------------------------
+    def eligible(self, handler) -> bool:
+        """Whether this page request may get a pooled session: the app's plain URL (no query;
+        also not ``bokeh-session-id``, which asks Bokeh for a session of its own id)."""
+        req = handler.request
+        if self._path is not None and req.path != self._path:
+            return False
+        provider = getattr(handler.application, "auth_provider", None)
+        if provider is not None and (getattr(provider, "get_user", None) is not None
+                                     or getattr(provider, "get_user_async", None) is not None):
+            return False  # (a login configured after the setup ran: sessions have owners)
+        return not req.arguments
+
+    def take(self, handler):
+        """A ready session for ``handler``'s page request, re-issued to that request; else None."""
+        from bokeh.server.contexts import _RequestProxy
+        from bokeh.util.token import generate_jwt_token
+        from panel.io.server import register_issued_token
+
+        if self._context is None or handler.application_context is not self._context:
+            return None
+        while self._ready:
+            session = self._ready.popleft()
+            if session.destroyed:
+                continue
+            app = handler.application
+            payload = handler._generate_token_payload()
+            token = generate_jwt_token(session.id, secret_key=app.secret_key,
+                                       signed=app.sign_sessions,
+                                       expiration=app.session_token_expiration,
+                                       extra_payload=payload)
+            session._token = token
+            ctx = self._context._session_contexts.get(session.id)
+            if ctx is not None:
+                ctx._request = _RequestProxy(handler.request, arguments=payload.get("arguments"),
+                                             cookies=payload.get("cookies"),
+                                             headers=payload.get("headers"))
+                ctx._token = token
+            if not app.sign_sessions:
+                register_issued_token(token, app.session_token_expiration)
+            from bokeh.server.session import current_time
+            session._last_unsubscribe_time = current_time()  # unused lifetime from now
+            session.unblock_expiration()
+            self._handed.append((session, time.monotonic()))
+            self.handed_out += 1
+            log.info("session pool: a session handed out (%d ready)", len(self._ready))
+            return session
+        self.missed += 1
+        return None
+
+    def noticed(self, handler) -> None:
+        """A page request was answered: plan a refill after the next quiet spell."""
+        self._last_request = time.monotonic()
+        if self._context is None:  # (not attached at start-up: attach to this request's app)
+            self.attach(handler.application, handler.request.path)
+        self._schedule(self.quiet_s)
+
+    def attach(self, tornado_app, path: str | None = None) -> bool:
+        """Serve the app at ``path`` of ``tornado_app`` (Bokeh's ``BokehTornado``; the only app
+        when ``path`` is None) and start filling. Returns whether attached (idempotent)."""
+        if self._context is not None:
+            return True
+        apps = getattr(tornado_app, "_applications", {})
+        if path is None:
+            if len(apps) != 1:
+                return False
+            path = next(iter(apps))
+        if path not in apps:
+            return False
+        self._app, self._context, self._path = tornado_app, apps[path], path
+        self._template = _template_request(path)
+        self._schedule(0.0)
+        return True
+
+    # -- filling -----------------------------------------------------------------------------
+    @property
+    def ready(self) -> int:
+        """Sessions ready to hand out now."""
+        return sum(not s.destroyed for s in self._ready)
+
+    def _schedule(self, delay: float) -> None:
+        if self._scheduled or self._filling or self._context is None:
+            return
+        if len(self._ready) >= self.size:
+            return
+        from tornado.ioloop import IOLoop
+        self._scheduled = True
+        IOLoop.current().call_later(max(delay, 0.0), self._tick)
+
+    def _tick(self) -> None:
+        """Build one session if the server is idle: no page request for ``quiet_s``, every
+        session handed out has its websocket (or is past :data:`CONNECT_GRACE_S`), and the
+        server's other work used less than :data:`BUSY_SHARE` of a core lately."""
+        self._scheduled = False
+        now = time.monotonic()
+        quiet = now - self._last_request
+        if quiet < self.quiet_s:
+            self._schedule(self.quiet_s - quiet)
+            return
+        if self._awaiting_websocket(now):
+            self._schedule(max(self.quiet_s, MIN_WINDOW_S))
+            return
+        busy = self._busy(now)
+        if busy is None:  # (the window is too short to tell)
+            self._schedule(MIN_WINDOW_S)
+            return
+        if busy:
+            self._schedule(max(self.quiet_s, MIN_WINDOW_S))
+            return
+        asyncio.ensure_future(self._fill_one())
+
+    def _awaiting_websocket(self, now: float) -> bool:
+        """Whether a handed-out session is still waiting for its websocket (its page loading)."""
+        while self._handed and (now - self._handed[0][1] > CONNECT_GRACE_S
+                                or self._handed[0][0].destroyed
+                                or self._handed[0][0].connection_count > 0):
+            self._handed.popleft()
+        return any(not s.destroyed and s.connection_count == 0 for s, _ in self._handed)
+
+    def _busy(self, now: float) -> bool | None:
+        """Whether the server's work other than the pool's builds used more than
+        :data:`BUSY_SHARE` of a core since the last look (None: window shorter than
+        :data:`MIN_WINDOW_S`; a window longer than a few quiet spells is started afresh)."""
+        t0, c0, own0 = self._mark
+        wall = now - t0
+        if wall < MIN_WINDOW_S:
+            return None
+        cpu = time.process_time()
+        self._mark = (now, cpu, self._own_cpu)
+        if wall > 2 * max(self.quiet_s, MIN_WINDOW_S) + MIN_WINDOW_S:
+            return None  # (a stale window says nothing about now: measure a new one)
+        others = (cpu - c0) - (self._own_cpu - own0)
+        return others / wall > BUSY_SHARE
+
+    async def _fill_one(self) -> None:
+        if self._filling or len(self._ready) >= self.size:
+            return
+        self._filling = True
+        cpu0 = time.process_time()
+        try:
+            session = await self._build()
+        except Exception:  # a failing build must not stop the server: no pool, logged once
+            log.exception("session pool: building a session failed; the pool stops filling")
+            self.size = len(self._ready)
+            return
+        finally:
+            self._filling = False
+            self._own_cpu += time.process_time() - cpu0
+        self._ready.append(session)
+        self.built += 1
+        log.info("session pool: a session built ahead (%d ready)", len(self._ready))
+        self._schedule(0.0)
+
+    async def _build(self):
+        from bokeh.util.token import generate_jwt_token, generate_session_id
+        app = self._app
+        session_id = generate_session_id(secret_key=app.secret_key, signed=app.sign_sessions)
+        # nothing of any real request: no headers, cookies or query (take() adds the real ones)
+        token = generate_jwt_token(session_id, secret_key=app.secret_key, signed=app.sign_sessions,
+                                   expiration=app.session_token_expiration,
+                                   extra_payload={"headers": {}, "cookies": {}, "arguments": {}})
+        session = await self._context.create_session_if_needed(session_id, self._template, token)
+        session.block_expiration()
+        return session
+
+
+def _template_request(path: str):
+    """A bare GET of ``path``: the request a pooled session's build sees (no query, headers or
+    cookies; :meth:`SessionPool.take` gives the session its real request)."""
+    from tornado.httputil import HTTPHeaders, HTTPServerRequest, RequestStartLine
+    return HTTPServerRequest(start_line=RequestStartLine("GET", path, "HTTP/1.1"),
+                             headers=HTTPHeaders({"Host": "localhost"}))
+
+
+def pool() -> SessionPool | None:
+    """This process's pool (None without one)."""
+    return _POOL
+
+
+def installed() -> bool:
+    """Whether a pool answers this process's page requests."""
+    return _POOL is not None
+
+
+def install(size: int, *, procs: int = 1) -> SessionPool | None:
+    """Answer plain page requests of this server process from a pool of ``size`` sessions.
+
+    Patches Panel's page handler (``panel.io.server.DocHandler.get_session``) and catches the
+    server's ``BokehTornado`` as it is made, so that the pool fills once the event loop runs.
+    Idempotent for the same size.
+
+    Parameters
+    ----------
+    size : int
+        Sessions to keep ready (0: no pool, nothing is patched).
+    procs : int
+        Server processes of this ``panel serve`` (a pool needs one).
+
+    Returns
+    -------
+    SessionPool or None
+        The installed pool (None for ``size`` 0).
+
+    Raises
+    ------
+    ValueError
+        ``size`` out of range, several server processes, or Panel's authentication configured.
+    """
+    global _POOL
+    size = int(size)
+    if size == 0:
+        return None
+    if int(procs) > 1:
+        raise ValueError("a session pool needs one server process (a page and its websocket may "
+                         "reach different processes): use --pool or --procs, not both")
+    import panel as pn
+    if pn.config.oauth_provider or pn.config.basic_auth or pn.config.authorize_callback:
+        raise ValueError("a session pool cannot be used with authentication (a pooled session "
+                         "belongs to no user)")
+    if _POOL is not None:
+        if _POOL.size != size:
+            raise ValueError(f"a session pool of {_POOL.size} is installed already")
+        return _POOL
+    _POOL = SessionPool(size, quiet_s=quiet_from_env())
+    # the server's log level (panel serve --log-level) is set on Bokeh's logger: ours follows it
+    log.setLevel(logging.getLogger("bokeh").getEffectiveLevel())
+    from panel.io.server import DocHandler
+    original = DocHandler.get_session
+
+    async def get_session(self):
+        pool_ = _POOL
+        session = None
+        if pool_ is not None and pool_.eligible(self):
+            session = pool_.take(self)
+        if session is None:
+            session = await original(self)
+        if pool_ is not None:
+            pool_.noticed(self)
+        return session
+
+    get_session.__wrapped__ = original
+    get_session.__doc__ = original.__doc__
+    DocHandler.get_session = get_session
+    _fill_at_start()
+    return _POOL
+
+
+def _fill_at_start() -> None:
+    """Attach the pool to the server as soon as it runs, so it fills before the first page.
+
+    The setup script runs before ``panel serve`` creates its Bokeh server: the server's
+    ``BokehTornado`` is caught as it is made, and attached once the event loop runs.
+    """
+    from bokeh.server.tornado import BokehTornado
+    original = BokehTornado.__init__
+    if getattr(original, "_rn_pool", False):
+        return
+
+    def __init__(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        pool_ = _POOL
+        if pool_ is not None:
+            from tornado.ioloop import IOLoop
+            IOLoop.current().add_callback(pool_.attach, self)
+
+    __init__._rn_pool = True
+    __init__.__wrapped__ = original
+    BokehTornado.__init__ = __init__
+
+
+def uninstall() -> None:
+    """Panel's own page handler again (for tests); kept sessions are left to expire."""
+    global _POOL
+    from bokeh.server.tornado import BokehTornado
+    from panel.io.server import DocHandler
+    original = getattr(DocHandler.get_session, "__wrapped__", None)
+    if original is not None:
+        DocHandler.get_session = original
+    if getattr(BokehTornado.__init__, "_rn_pool", False):
+        BokehTornado.__init__ = BokehTornado.__init__.__wrapped__
+    if _POOL is not None:
+        for session in _POOL._ready:
+            if not session.destroyed and session.expiration_blocked:
+                session.unblock_expiration()
+        _POOL._ready.clear()
+    _POOL = None
