@@ -18,9 +18,16 @@ expired: Bokeh's tokens live :data:`bokeh.settings` ``session_token_expiration``
 default), and the request itself as its session context's request (``pn.state.headers``,
 ``pn.state.cookies``). Nothing of any real request goes into a pooled session's build: it sees
 a bare GET of the app's path. A pooled session is kept from expiring until handed out; after that Bokeh's
-unused-session lifetime counts from the handout. Not used with several processes (a page and
-its websocket may reach different ones) nor with authentication (a pooled session has no
-owner): :func:`install` refuses those.
+unused-session lifetime counts from the handout. What a pooled build runs once —
+``on_session_created`` hooks, app.py's reading of its request — sees that bare GET; Panel's
+session record (``pn.state.session_info``) gets the real browser and time at the hand-out.
+
+Not used with several processes (a page and its websocket may reach different ones:
+:func:`install` refuses ``procs`` > 1 and does nothing under ``panel serve --num-procs``), with
+logins (a pooled session would have no owner) or with session ids chosen by the client
+(``--session-ids external-signed``, a ``Bokeh-Session-Id`` header): those servers' pages are
+built on arrival, and the log says why. A build that fails (an exception, or an app handler
+Bokeh marks as failed) stops the pool, logged.
 
 Costs: memory (≈ 3.5 MB per kept session, ``bench_session.py``), and while the pool refills the
 event loop is busy for one session's build at a time (≈ 0.3 s, then at least
@@ -117,13 +124,15 @@ class SessionPool:
         self.size = int(size)
         self.quiet_s = float(quiet_s)
         self._ready: collections.deque = collections.deque()
-        self._app = self._context = self._path = self._template = None
+        self._app = self._context = self._path = None
         self._last_request = 0.0
         self._mark = (time.monotonic(), time.process_time(), 0.0)  # (wall, process CPU, own CPU)
         self._own_cpu = 0.0  # CPU of this pool's builds [s]
         self._handed: collections.deque = collections.deque()  # (session, monotonic time)
         self._scheduled = False
         self._filling = False
+        self._stopped = False  # (a build failed, or the server rules a pool out)
+        self._task = None  # the running build (kept: asyncio holds tasks only weakly)
         #: counters: sessions built for the pool, handed out, requests answered without one
         self.built = self.handed_out = self.missed = 0
 
@@ -132,12 +141,10 @@ class SessionPool:
         """Whether this page request may get a pooled session: the app's plain URL (no query;
         also not ``bokeh-session-id``, which asks Bokeh for a session of its own id)."""
         req = handler.request
-        if self._path is not None and req.path != self._path:
+        if self._path is not None and req.path.rstrip("/") != self._path.rstrip("/"):
             return False
-        provider = getattr(handler.application, "auth_provider", None)
-        if provider is not None and (getattr(provider, "get_user", None) is not None
-                                     or getattr(provider, "get_user_async", None) is not None):
-            return False  # (a login configured after the setup ran: sessions have owners)
+        if _pool_refused(handler.application) or "Bokeh-Session-Id" in (req.headers or {}):
+            return False  # (a login, or session ids chosen by the client: Bokeh's own path)
         return not req.arguments
 
     def take(self, handler):
@@ -154,6 +161,10 @@ class SessionPool:
                 continue
             app = handler.application
             payload = handler._generate_token_payload()
+            headers = dict(payload.get("headers") or {})
+            cookies = payload.get("cookies") or {}
+            if cookies and "Cookie" not in headers:  # (as Bokeh restores it for a new session)
+                headers["Cookie"] = "; ".join(f"{k}={v}" for k, v in cookies.items())
             token = generate_jwt_token(session.id, secret_key=app.secret_key,
                                        signed=app.sign_sessions,
                                        expiration=app.session_token_expiration,
@@ -162,9 +173,9 @@ class SessionPool:
             ctx = self._context._session_contexts.get(session.id)
             if ctx is not None:
                 ctx._request = _RequestProxy(handler.request, arguments=payload.get("arguments"),
-                                             cookies=payload.get("cookies"),
-                                             headers=payload.get("headers"))
+                                             cookies=cookies, headers=headers)
                 ctx._token = token
+            _update_session_info(session.id, headers)
             if not app.sign_sessions:
                 register_issued_token(token, app.session_token_expiration)
             from bokeh.server.session import current_time
@@ -196,8 +207,13 @@ class SessionPool:
             path = next(iter(apps))
         if path not in apps:
             return False
-        self._app, self._context, self._path = tornado_app, apps[path], path
-        self._template = _template_request(path)
+        refused = _pool_refused(tornado_app)
+        if refused:
+            log.warning("session pool: not used: %s", refused)
+            self._stopped = True
+            return False
+        prefix = getattr(tornado_app, "prefix", "") or ""
+        self._app, self._context, self._path = tornado_app, apps[path], prefix + path
         self._schedule(0.0)
         return True
 
@@ -208,7 +224,7 @@ class SessionPool:
         return sum(not s.destroyed for s in self._ready)
 
     def _schedule(self, delay: float) -> None:
-        if self._scheduled or self._filling or self._context is None:
+        if self._scheduled or self._filling or self._stopped or self._context is None:
             return
         if len(self._ready) >= self.size:
             return
@@ -236,7 +252,7 @@ class SessionPool:
         if busy:
             self._schedule(max(self.quiet_s, MIN_WINDOW_S))
             return
-        asyncio.ensure_future(self._fill_one())
+        self._task = asyncio.ensure_future(self._fill_one())
 
     def _awaiting_websocket(self, now: float) -> bool:
         """Whether a handed-out session is still waiting for its websocket (its page loading)."""
@@ -262,19 +278,27 @@ class SessionPool:
         return others / wall > BUSY_SHARE
 
     async def _fill_one(self) -> None:
-        if self._filling or len(self._ready) >= self.size:
+        if self._filling or self._stopped or len(self._ready) >= self.size:
             return
         self._filling = True
         cpu0 = time.process_time()
         try:
             session = await self._build()
-        except Exception:  # a failing build must not stop the server: no pool, logged once
+            failed = self._app_failed()
+        except Exception:  # a failing build must not stop the server: no more pool, logged once
             log.exception("session pool: building a session failed; the pool stops filling")
-            self.size = len(self._ready)
+            self._stopped = True
             return
         finally:
             self._filling = False
             self._own_cpu += time.process_time() - cpu0
+        if failed:  # (Bokeh catches the app's exception and Panel shows it on the page)
+            log.error("session pool: the app failed to build (%s); the pool stops filling and "
+                      "its page requests are built on arrival", failed)
+            self._stopped = True
+            session.unblock_expiration()  # (no connection: discarded at the next check)
+            session.request_expiration()
+            return
         self._ready.append(session)
         self.built += 1
         log.info("session pool: a session built ahead (%d ready)", len(self._ready))
@@ -288,9 +312,41 @@ class SessionPool:
         token = generate_jwt_token(session_id, secret_key=app.secret_key, signed=app.sign_sessions,
                                    expiration=app.session_token_expiration,
                                    extra_payload={"headers": {}, "cookies": {}, "arguments": {}})
-        session = await self._context.create_session_if_needed(session_id, self._template, token)
+        session = await self._context.create_session_if_needed(session_id,
+                                                               _template_request(self._path), token)
         session.block_expiration()
         return session
+
+    def _app_failed(self) -> str:
+        """The error of an app handler that failed ('' when none did)."""
+        app = getattr(self._context, "application", None)
+        for handler in getattr(app, "handlers", ()):
+            if getattr(handler, "failed", False):
+                return str(getattr(handler, "error", None) or "error")
+        return ""
+
+
+def _pool_refused(tornado_app) -> str:
+    """Why this server cannot use a pool ('' when it can): logins (sessions have owners) or
+    session ids that clients choose (``--session-ids external-signed``)."""
+    provider = getattr(tornado_app, "auth_provider", None)
+    if provider is not None and (getattr(provider, "get_user", None) is not None
+                                 or getattr(provider, "get_user_async", None) is not None):
+        return "the server has logins (a pooled session would belong to no user)"
+    if not getattr(tornado_app, "generate_session_ids", True):
+        return "session ids are chosen by the clients (--session-ids external-signed)"
+    return ""
+
+
+def _update_session_info(session_id: str, headers: dict) -> None:
+    """Panel's record of the session (admin page, ``pn.state.session_info``) from the real
+    request: the browser and the launch time of the hand-out, not of the build."""
+    import datetime as dt
+
+    from panel.io.state import state
+    info = state.session_info.get("sessions", {}).get(session_id)
+    if info is not None:
+        info.update(launched=dt.datetime.now().timestamp(), user_agent=headers.get("User-Agent"))
 
 
 def _template_request(path: str):
@@ -315,8 +371,8 @@ def install(size: int, *, procs: int = 1) -> SessionPool | None:
     """Answer plain page requests of this server process from a pool of ``size`` sessions.
 
     Patches Panel's page handler (``panel.io.server.DocHandler.get_session``) and catches the
-    server's ``BokehTornado`` as it is made, so that the pool fills once the event loop runs.
-    Idempotent for the same size.
+    server's ``BokehTornado`` when Bokeh starts it on its event loop, so that the pool fills
+    from then on. Idempotent for the same size.
 
     Parameters
     ----------
@@ -333,7 +389,7 @@ def install(size: int, *, procs: int = 1) -> SessionPool | None:
     Raises
     ------
     ValueError
-        ``size`` out of range, several server processes, or Panel's authentication configured.
+        ``size`` out of range, ``procs`` > 1, or Panel's authentication configured.
     """
     global _POOL
     size = int(size)
@@ -342,6 +398,11 @@ def install(size: int, *, procs: int = 1) -> SessionPool | None:
     if int(procs) > 1:
         raise ValueError("a session pool needs one server process (a page and its websocket may "
                          "reach different processes): use --pool or --procs, not both")
+    from panel.io.state import state
+    if getattr(state, "_setup_file_callback", None) is not None:  # panel serve --num-procs N
+        log.warning("session pool: not used: %s=%d with several server processes (a page and "
+                    "its websocket may reach different processes)", ENV, size)
+        return None
     import panel as pn
     if pn.config.oauth_provider or pn.config.basic_auth or pn.config.authorize_callback:
         raise ValueError("a session pool cannot be used with authentication (a pooled session "
@@ -378,23 +439,23 @@ def _fill_at_start() -> None:
     """Attach the pool to the server as soon as it runs, so it fills before the first page.
 
     The setup script runs before ``panel serve`` creates its Bokeh server: the server's
-    ``BokehTornado`` is caught as it is made, and attached once the event loop runs.
+    ``BokehTornado`` is caught when Bokeh starts it on its event loop (``initialize``), and the
+    pool attached from that loop.
     """
     from bokeh.server.tornado import BokehTornado
-    original = BokehTornado.__init__
+    original = BokehTornado.initialize
     if getattr(original, "_rn_pool", False):
         return
 
-    def __init__(self, *args, **kwargs):
-        original(self, *args, **kwargs)
-        pool_ = _POOL
-        if pool_ is not None:
-            from tornado.ioloop import IOLoop
-            IOLoop.current().add_callback(pool_.attach, self)
+    def initialize(self, io_loop):
+        original(self, io_loop)
+        if _POOL is not None:
+            io_loop.add_callback(_POOL.attach, self)
 
-    __init__._rn_pool = True
-    __init__.__wrapped__ = original
-    BokehTornado.__init__ = __init__
+    initialize._rn_pool = True
+    initialize.__wrapped__ = original
+    initialize.__doc__ = original.__doc__
+    BokehTornado.initialize = initialize
 
 
 def uninstall() -> None:
@@ -405,8 +466,8 @@ def uninstall() -> None:
     original = getattr(DocHandler.get_session, "__wrapped__", None)
     if original is not None:
         DocHandler.get_session = original
-    if getattr(BokehTornado.__init__, "_rn_pool", False):
-        BokehTornado.__init__ = BokehTornado.__init__.__wrapped__
+    if getattr(BokehTornado.initialize, "_rn_pool", False):
+        BokehTornado.initialize = BokehTornado.initialize.__wrapped__
     if _POOL is not None:
         for session in _POOL._ready:
             if not session.destroyed and session.expiration_blocked:

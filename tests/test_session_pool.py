@@ -56,8 +56,10 @@ class _Request:
 class _Context:
     """An application context whose sessions are Bokeh's ServerSession objects."""
 
-    def __init__(self, fail=False):
+    def __init__(self, fail=False, handler_failed=False):
         self._session_contexts, self.built, self.fail = {}, [], fail
+        self.application = types.SimpleNamespace(handlers=[types.SimpleNamespace(
+            failed=handler_failed, error="NameError: x" if handler_failed else None)])
 
     async def create_session_if_needed(self, session_id, request, token):
         if self.fail:
@@ -87,7 +89,6 @@ def _filled(size=2, signed=False):
     app = _app(context, signed)
     pool = SessionPool(size, quiet_s=0.0)
     pool._app, pool._context, pool._path = app, context, "/app"
-    pool._template = session_pool._template_request("/app")
     for _ in range(size):
         asyncio.run(pool._fill_one())
     return pool, app, context
@@ -112,6 +113,8 @@ def test_take_reissues_the_session_to_the_real_request(signed):
     pool, app, context = _filled(1, signed)
     session, _, pooled_token = context.built[0]
     request = _Request(headers={"User-Agent": "student"}, cookies={"lang": "fr"})
+    from panel.io.state import state
+    state.session_info["sessions"][session.id] = {"launched": 0.0, "user_agent": None}
     handler = _Handler(app, context, request)
     assert pool.eligible(handler)
     got = pool.take(handler)
@@ -127,8 +130,12 @@ def test_take_reissues_the_session_to_the_real_request(signed):
     payload = get_token_payload(token)
     assert payload["headers"] == {"User-Agent": "student"} and payload["cookies"] == {"lang": "fr"}
     ctx = context._session_contexts[session.id]
-    assert ctx._token == token and ctx._request.headers == {"User-Agent": "student"}
+    # the Cookie header restored from the cookies, as Bokeh does for a session it creates
+    assert ctx._token == token and ctx._request.headers == {"User-Agent": "student",
+                                                            "Cookie": "lang=fr"}
     assert ctx._request.cookies == {"lang": "fr"} and ctx._request.path == "/app"
+    info = state.session_info["sessions"].pop(session.id)
+    assert info["user_agent"] == "student" and info["launched"] > 0  # Panel's record: the hand-out
     assert (token in _issued_tokens) is (not signed)  # unsigned: trusted as issued by us
     assert pool.take(handler) is None and pool.missed == 1  # empty: the page builds its own
 
@@ -140,6 +147,8 @@ def test_a_query_or_another_path_is_not_answered_from_the_pool():
         assert not pool.eligible(_Handler(app, context, request))
     assert not pool.eligible(_Handler(app, context, _Request(arguments={"bokeh-session-id": [b"x"]})))
     assert pool.eligible(_Handler(app, context, _Request()))
+    assert pool.eligible(_Handler(app, context, _Request(path="/app/")))
+    assert not pool.eligible(_Handler(app, context, _Request(headers={"Bokeh-Session-Id": "x"})))
     app.auth_provider = types.SimpleNamespace(get_user=lambda handler: "ada", get_user_async=None)
     assert not pool.eligible(_Handler(app, context, _Request()))  # logins: sessions have owners
     del app.auth_provider
@@ -162,8 +171,22 @@ def test_a_failing_build_stops_the_pool_and_is_logged(caplog):
     pool._app, pool._context, pool._path = _app(context), context, "/app"
     with caplog.at_level("ERROR", logger="railnoise_app.session_pool"):
         asyncio.run(pool._fill_one())
-    assert pool.size == 0 and pool.ready == 0
+    assert pool._stopped and pool.ready == 0
     assert "building a session failed" in caplog.text
+    context.fail = False
+    asyncio.run(pool._fill_one())  # stopped for good: no retry, no second log line
+    assert pool.built == 0 and caplog.text.count("building a session failed") == 1
+
+
+def test_an_app_that_fails_inside_bokeh_stops_the_pool(caplog):
+    context = _Context(handler_failed=True)  # Bokeh caught the app's exception: an error page
+    pool = SessionPool(3, quiet_s=0.0)
+    pool._app, pool._context, pool._path = _app(context), context, "/app"
+    with caplog.at_level("ERROR", logger="railnoise_app.session_pool"):
+        asyncio.run(pool._fill_one())
+    assert pool._stopped and pool.ready == 0 and "NameError: x" in caplog.text
+    session = context.built[0][0]
+    assert not session.expiration_blocked and session.expiration_requested  # not kept
 
 
 def test_attach_takes_the_only_app():
@@ -171,7 +194,35 @@ def test_attach_takes_the_only_app():
     pool = SessionPool(1)
     pool._schedule = lambda delay: None  # (no event loop here)
     assert not pool.attach(types.SimpleNamespace(_applications={"/a": context, "/b": context}))
-    assert pool.attach(_app(context)) and pool._path == "/app" and pool._context is context
+    app = _app(context)
+    app.prefix = "/teach"
+    assert pool.attach(app) and pool._path == "/teach/app" and pool._context is context
+
+
+@pytest.mark.parametrize("setting, why", [
+    ({"auth_provider": types.SimpleNamespace(get_user=None, get_user_async=lambda h: "ada")},
+     "logins"),
+    ({"generate_session_ids": False}, "chosen by the clients"),
+])
+def test_attach_refuses_servers_that_rule_a_pool_out(setting, why, caplog):
+    context = _Context()
+    app = _app(context)
+    for k, v in setting.items():
+        setattr(app, k, v)
+    pool = SessionPool(2)
+    with caplog.at_level("WARNING", logger="railnoise_app.session_pool"):
+        assert not pool.attach(app)
+    assert pool._stopped and why in caplog.text
+    asyncio.run(pool._fill_one())
+    assert context.built == []  # nothing built for a pool that cannot be used
+
+
+def test_install_does_nothing_under_panel_serve_num_procs(monkeypatch, caplog):
+    from panel.io.state import state
+    monkeypatch.setattr(state, "_setup_file_callback", lambda: None, raising=False)
+    with caplog.at_level("WARNING", logger="railnoise_app.session_pool"):
+        assert session_pool.install(4) is None
+    assert not session_pool.installed() and "several server processes" in caplog.text
 
 
 def test_install_refuses_several_processes_and_authentication(monkeypatch):
@@ -188,7 +239,7 @@ def test_install_refuses_several_processes_and_authentication(monkeypatch):
 def test_install_patches_panel_and_uninstall_restores_it():
     from bokeh.server.tornado import BokehTornado
     from panel.io.server import DocHandler
-    get_session, init = DocHandler.get_session, BokehTornado.__init__
+    get_session, init = DocHandler.get_session, BokehTornado.initialize
     try:
         pool = session_pool.install(3)
         assert session_pool.pool() is pool and pool.size == 3
@@ -196,10 +247,10 @@ def test_install_patches_panel_and_uninstall_restores_it():
         with pytest.raises(ValueError, match="installed already"):
             session_pool.install(5)
         assert DocHandler.get_session.__wrapped__ is get_session
-        assert BokehTornado.__init__.__wrapped__ is init
+        assert BokehTornado.initialize.__wrapped__ is init
     finally:
         session_pool.uninstall()
-    assert DocHandler.get_session is get_session and BokehTornado.__init__ is init
+    assert DocHandler.get_session is get_session and BokehTornado.initialize is init
     assert session_pool.pool() is None
 
 
