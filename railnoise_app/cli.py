@@ -282,15 +282,17 @@ def cmd_serve(args) -> int:
     from pathlib import Path
 
     from .serving import serve_arguments
-    from .session_pool import ENV as POOL_ENV, MAX_SIZE as POOL_MAX
+    from .session_pool import ENV as POOL_ENV, checked_size
     if not 0 < args.port < 65536:
         raise CLIError(f"--port must be between 1 and 65535, got {args.port}")
     if not 1 <= args.procs <= 64:
         raise CLIError(f"--procs must be between 1 and 64, got {args.procs}")
     if args.threads < 0:
         raise CLIError(f"--threads must be 0 or more, got {args.threads}")
-    if not 0 <= args.pool <= POOL_MAX:
-        raise CLIError(f"--pool must be between 0 and {POOL_MAX} sessions, got {args.pool}")
+    try:
+        checked_size(args.pool, "--pool")
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
     if args.pool and args.procs > 1:
         raise CLIError("--pool needs one server process: use --pool or --procs, not both")
     port, address = args.port, args.address.strip()

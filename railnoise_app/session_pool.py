@@ -42,7 +42,7 @@ import os
 import time
 
 __all__ = ["ENV", "QUIET_ENV", "QUIET_S", "MAX_SIZE", "SessionPool", "install", "installed", "pool",
-           "pool_size_from_env", "quiet_from_env", "uninstall"]
+           "checked_size", "pool_size_from_env", "quiet_from_env", "uninstall"]
 
 log = logging.getLogger(__name__)
 
@@ -102,8 +102,26 @@ def pool_size_from_env(environ=os.environ) -> int:
         size = int(raw)
     except ValueError:
         raise ValueError(f"{ENV} must be a whole number of sessions, got {raw!r}") from None
+    return checked_size(size, ENV)
+
+
+def checked_size(size: int, name: str) -> int:
+    """``size`` if it is a pool size (0 … :data:`MAX_SIZE` sessions).
+
+    Parameters
+    ----------
+    size : int
+        Sessions to keep (0: no pool).
+    name : str
+        What set it, for the message (``--pool``, :data:`ENV`).
+
+    Raises
+    ------
+    ValueError
+        Out of range, naming ``name``.
+    """
     if not 0 <= size <= MAX_SIZE:
-        raise ValueError(f"{ENV} must be between 0 and {MAX_SIZE} sessions, got {size}")
+        raise ValueError(f"{name} must be between 0 and {MAX_SIZE} sessions, got {size}")
     return size
 
 
@@ -150,7 +168,7 @@ class SessionPool:
     def take(self, handler):
         """A ready session for ``handler``'s page request, re-issued to that request; else None."""
         from bokeh.server.contexts import _RequestProxy
-        from bokeh.util.token import generate_jwt_token
+        from bokeh.server.session import current_time
         from panel.io.server import register_issued_token
 
         if self._context is None or handler.application_context is not self._context:
@@ -165,10 +183,7 @@ class SessionPool:
             cookies = payload.get("cookies") or {}
             if cookies and "Cookie" not in headers:  # (as Bokeh restores it for a new session)
                 headers["Cookie"] = "; ".join(f"{k}={v}" for k, v in cookies.items())
-            token = generate_jwt_token(session.id, secret_key=app.secret_key,
-                                       signed=app.sign_sessions,
-                                       expiration=app.session_token_expiration,
-                                       extra_payload=payload)
+            token = _token(app, session.id, payload)
             session._token = token
             ctx = self._context._session_contexts.get(session.id)
             if ctx is not None:
@@ -178,7 +193,6 @@ class SessionPool:
             _update_session_info(session.id, headers)
             if not app.sign_sessions:
                 register_issued_token(token, app.session_token_expiration)
-            from bokeh.server.session import current_time
             session._last_unsubscribe_time = current_time()  # unused lifetime from now
             session.unblock_expiration()
             self._handed.append((session, time.monotonic()))
@@ -191,22 +205,19 @@ class SessionPool:
     def noticed(self, handler) -> None:
         """A page request was answered: plan a refill after the next quiet spell."""
         self._last_request = time.monotonic()
-        if self._context is None:  # (not attached at start-up: attach to this request's app)
-            self.attach(handler.application, handler.request.path)
+        if self._context is None:  # (not attached at start-up: attach to this request's server)
+            self.attach(handler.application)
         self._schedule(self.quiet_s)
 
-    def attach(self, tornado_app, path: str | None = None) -> bool:
-        """Serve the app at ``path`` of ``tornado_app`` (Bokeh's ``BokehTornado``; the only app
-        when ``path`` is None) and start filling. Returns whether attached (idempotent)."""
+    def attach(self, tornado_app) -> bool:
+        """Serve the only app of ``tornado_app`` (Bokeh's ``BokehTornado``) and start filling.
+        Returns whether attached (idempotent; False for a server of several apps)."""
         if self._context is not None:
             return True
         apps = getattr(tornado_app, "_applications", {})
-        if path is None:
-            if len(apps) != 1:
-                return False
-            path = next(iter(apps))
-        if path not in apps:
+        if len(apps) != 1:
             return False
+        path = next(iter(apps))
         refused = _pool_refused(tornado_app)
         if refused:
             log.warning("session pool: not used: %s", refused)
@@ -305,13 +316,11 @@ class SessionPool:
         self._schedule(0.0)
 
     async def _build(self):
-        from bokeh.util.token import generate_jwt_token, generate_session_id
+        from bokeh.util.token import generate_session_id
         app = self._app
         session_id = generate_session_id(secret_key=app.secret_key, signed=app.sign_sessions)
         # nothing of any real request: no headers, cookies or query (take() adds the real ones)
-        token = generate_jwt_token(session_id, secret_key=app.secret_key, signed=app.sign_sessions,
-                                   expiration=app.session_token_expiration,
-                                   extra_payload={"headers": {}, "cookies": {}, "arguments": {}})
+        token = _token(app, session_id, {"headers": {}, "cookies": {}, "arguments": {}})
         session = await self._context.create_session_if_needed(session_id,
                                                                _template_request(self._path), token)
         session.block_expiration()
@@ -324,6 +333,14 @@ class SessionPool:
             if getattr(handler, "failed", False):
                 return str(getattr(handler, "error", None) or "error")
         return ""
+
+
+def _token(app, session_id: str, payload: dict) -> str:
+    """A session token for ``session_id`` with ``payload``, signed and timed as ``app`` (Bokeh's
+    ``BokehTornado``) signs its own."""
+    from bokeh.util.token import generate_jwt_token
+    return generate_jwt_token(session_id, secret_key=app.secret_key, signed=app.sign_sessions,
+                              expiration=app.session_token_expiration, extra_payload=payload)
 
 
 def _pool_refused(tornado_app) -> str:

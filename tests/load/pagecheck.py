@@ -1,4 +1,7 @@
-"""The Chromium check of a served page shared by the load tests (``--procs``, ``--pool``, one process).
+"""Checks of a served page shared by the load tests (``--procs``, ``--pool``, one process).
+
+:func:`check_sessions_independent`: a slider step in one open session recomputes its figures and
+reaches no other session.
 
 :func:`check_pages_in_chromium` opens the app's plain URL and a short link at 1440 × 900 and checks:
 the template's header, the figures, every page shown once (a CDN stylesheet request appeared on
@@ -9,9 +12,10 @@ server, none fails, nothing is logged to the console as an error.
 """
 from __future__ import annotations
 
+import time
 import urllib.parse
 
-__all__ = ["ALL_TABS", "check_pages_in_chromium"]
+__all__ = ["ALL_TABS", "check_pages_in_chromium", "check_sessions_independent"]
 
 #: every page in turn (the first page last: the tabs are built as they are shown)
 ALL_TABS = ("Interaction", "Noise", "Speed study", "Wheel", "Pass-by", "Listen", "Receptance")
@@ -56,3 +60,17 @@ def check_pages_in_chromium(chromium, url: str, queries=("", "?simulation.speed=
             assert failed == [] and foreign == [] and errors == [], (failed, foreign, errors)
         finally:
             context.close()
+
+
+def check_sessions_independent(a, b) -> None:
+    """A pad-stiffness step in session ``a`` (``tests.load.wsclient.WsSession``) recomputes
+    ``a``'s figures (the session is live) and changes nothing in ``b``."""
+    for sess in (a, b):
+        sess.wait_quiet()
+        sess.reset_changes()
+    pad = a.slider("Pad stiffness")
+    a.set_slider(pad, pad.value + 50)
+    a.wait_changes(1)  # the server recomputed a's figures
+    time.sleep(1.0)
+    assert b.changes() == [], "a change in one session reached another"
+    assert b.slider("Pad stiffness").value == pad.value - 50

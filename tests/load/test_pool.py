@@ -12,12 +12,11 @@ every page, slider → ``replaceState`` link, nothing from elsewhere, no console
 from __future__ import annotations
 
 import re
-import time
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from tests.load.pagecheck import check_pages_in_chromium
+from tests.load.pagecheck import check_pages_in_chromium, check_sessions_independent
 from tests.load.served import served_app
 from tests.load.wsclient import open_page
 from tests.ui.conftest import free_port, wait_until
@@ -95,15 +94,7 @@ def test_short_link_is_built_for_it_and_pooled_sessions_are_independent(served_p
     try:
         assert log.handed_out() == before + 2
         assert linked.slider("Speed").value == 42
-        for sess in (a, b):
-            sess.wait_quiet()
-            sess.reset_changes()
-        pad = a.slider("Pad stiffness")
-        a.set_slider(pad, pad.value + 50)
-        a.wait_changes(1)  # the server recomputed a's figures: the pooled session is live
-        time.sleep(1.0)
-        assert b.changes() == [], "a change in one pooled session reached another"
-        assert b.slider("Pad stiffness").value == pad.value - 50
+        check_sessions_independent(a, b)
     finally:
         for sess in (linked, a, b):
             sess.close()

@@ -17,7 +17,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from tests.load.pagecheck import check_pages_in_chromium
+from tests.load.pagecheck import check_pages_in_chromium, check_sessions_independent
 from tests.load.served import child_pids, process_cpu, served_app
 from tests.load.wsclient import open_page
 from tests.ui.conftest import free_port
@@ -74,15 +74,7 @@ def test_short_link_and_independent_sessions(served):
     b, _ = open_page(url)
     try:
         assert linked.slider("Speed").value == 42  # the link's settings, built on the websocket
-        for sess in (a, b):
-            sess.wait_quiet()
-            sess.reset_changes()
-        pad = a.slider("Pad stiffness")
-        a.set_slider(pad, pad.value + 50)
-        a.wait_changes(1)  # the server recomputed a's figures
-        time.sleep(1.0)
-        assert b.changes() == [], "a change in one session reached another"
-        assert b.slider("Pad stiffness").value == pad.value - 50
+        check_sessions_independent(a, b)
     finally:
         for sess in (linked, a, b):
             sess.close()
